@@ -1,0 +1,42 @@
+"""The ``vawt`` command line: one sub-command per job, each implemented in its own module.
+
+Each sub-command hands its remaining arguments to ``main(argv)`` of the module that owns it,
+so that the modules stay independent of each other.
+"""
+
+import importlib
+import sys
+
+#: sub-command -> (module, one-line help)
+COMMANDS = {
+    "performance": ("vawt.performance_cli", "steady power curve at constant rotor speed"),
+    "wind": ("vawt.wind_cli", "turbulent wind fields: 'vawt wind generate ...'"),
+    "build-fmus": ("fmus.build", "build the FMUs into fmus/build/"),
+    "run": ("cosim.cli", "run an SSP system description with the co-simulation master"),
+    "reproduce": ("vawt.reproduce", "reproduce a paper: 'vawt reproduce merz2012 --out DIR'"),
+}
+
+
+def _usage() -> str:
+    lines = ["usage: vawt COMMAND [options]", "", "commands:"]
+    lines += [f"  {name:<12} {text}" for name, (_, text) in COMMANDS.items()]
+    lines += ["", "'vawt COMMAND --help' describes the options of one command."]
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``vawt`` console script."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0] in ("-h", "--help"):
+        print(_usage())
+        return 0
+    name, rest = argv[0], argv[1:]
+    if name not in COMMANDS:
+        print(f"vawt: unknown command {name!r}\n\n{_usage()}", file=sys.stderr)
+        return 2
+    module = importlib.import_module(COMMANDS[name][0])
+    return int(module.main(rest) or 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

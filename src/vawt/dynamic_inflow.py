@@ -1,0 +1,104 @@
+"""TUDk (Oye) two-lag dynamic inflow filter, integrated exactly over a step (PHYSICS 7).
+
+    v' + tau1 dv'/dt = v_q + 0.6 tau1 dv_q/dt        (P 3)
+    v  + tau2 dv /dt = v'                            (P 4)
+
+with tau1 = 1.1 / (1 - 1.3 a) R / |V0| (P 5), a = min(|V_iq| / |V0|, 0.5) (P 6) and
+tau2 = 0.263 tau1 (P 8). Both time constants are multiplied by a scale (1 dynamic, 0.05
+quasi-steady, 20 constant induction; paper section 5.2).
+
+The input v_q is taken linear over the step. With y = v' - 0.6 v_q, (P 3) becomes
+tau1 dy/dt + y = 0.4 v_q, so y and then v have closed forms; the update is exact for any dt/tau
+(the same approach as OpenFAST's DBEMT), never an explicit scheme.
+
+References
+----------
+K. O. Merz, Energy Procedia 24 (2012) 44-51, eqs. (3)-(8); H. Snel and J. G. Schepers,
+ECN-C--94-107 (1995).
+"""
+
+import numpy as np
+
+#: tau2 / tau1 for r/R = 0.7 (P 7, P 8).
+TAU2_RATIO = 0.263
+#: Velocity floor [m/s] in the time constants, as the author's SMALLV.
+SMALL_VELOCITY = 0.1
+
+
+def time_constants(radius, incoming_speed, quasi_steady_speed, scale=1.0):
+    """tau1 and tau2 of the TUDk model (P 5-8).
+
+    Parameters
+    ----------
+    radius : float
+        Outer rotor radius R [m].
+    incoming_speed : numpy.ndarray
+        |V0| [m/s] (floored at 0.1 m/s).
+    quasi_steady_speed : numpy.ndarray
+        |V_iq| [m/s].
+    scale : float
+        Multiplier of both time constants [-].
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (tau1, tau2) [s].
+    """
+    v0 = np.maximum(incoming_speed, SMALL_VELOCITY)
+    a = np.minimum(quasi_steady_speed / v0, 0.5)  # (P 6)
+    tau1 = scale * 1.1 / (1.0 - 1.3 * a) * radius / v0  # (P 5)
+    return tau1, TAU2_RATIO * tau1  # (P 8)
+
+
+def update(v_int, v, vq_start, vq_end, tau1, tau2, dt):
+    """Advance the two-lag filter over dt for v_q linear from ``vq_start`` to ``vq_end``.
+
+    Parameters
+    ----------
+    v_int : numpy.ndarray
+        Intermediate state v' at the start of the step [m/s].
+    v : numpy.ndarray
+        Output (induced velocity) v at the start of the step [m/s].
+    vq_start, vq_end : numpy.ndarray
+        Quasi-steady input at the start and the end of the step [m/s].
+    tau1, tau2 : numpy.ndarray
+        Time constants [s], held over the step, tau2 != tau1 (tau2 = 0.263 tau1).
+    dt : float
+        Step [s].
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (v', v) at the end of the step.
+    """
+    slope = (vq_end - vq_start) / dt
+    e1, e2 = np.exp(-dt / tau1), np.exp(-dt / tau2)
+    # y = v' - 0.6 v_q obeys tau1 y' + y = 0.4 v_q(t), so
+    # y(t) = 0.4 v_q(t) - 0.4 s tau1 + C e^(-t/tau1)
+    c = v_int - 0.6 * vq_start - 0.4 * vq_start + 0.4 * slope * tau1
+    y_end = 0.4 * vq_end - 0.4 * slope * tau1 + c * e1
+    # v' = A + B t + C e^(-t/tau1) with A = vq_start - 0.4 s tau1, B = s; then tau2 v' + v = v'.
+    a0 = vq_start - 0.4 * slope * tau1
+    d = c * tau1 / (tau1 - tau2)
+    e = v - a0 + slope * tau2 - d
+    v_end = a0 + slope * (dt - tau2) + d * e1 + e * e2
+    return y_end + 0.6 * vq_end, v_end
+
+
+def transfer_function(frequency, tau1, tau2):
+    """Closed-form transfer v / v_q for a sinusoidal input (paper Figure 2).
+
+    Parameters
+    ----------
+    frequency : numpy.ndarray
+        Frequency [Hz].
+    tau1, tau2 : float
+        Time constants [s].
+
+    Returns
+    -------
+    numpy.ndarray
+        H(i w) = (1 + 0.6 i w tau1) / ((1 + i w tau1)(1 + i w tau2)), complex.
+    """
+    jw = 2j * np.pi * np.asarray(frequency)
+    return (1 + 0.6 * jw * tau1) / ((1 + jw * tau1) * (1 + jw * tau2))

@@ -1,0 +1,175 @@
+"""``vawt performance TURBINE --rpm RPM --wind START:STOP:STEP``: a steady power curve."""
+
+import argparse
+import csv
+import sys
+import warnings
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from vawt.errors import InputError
+from vawt.performance import COLUMNS, settle
+from vawt.rotor import build_rotor
+from vawt.turbine_files import load_turbine
+
+
+def parse_range(text: str):
+    """``START:STOP:STEP`` (inclusive of STOP) or a single value, in m/s."""
+    parts = text.split(":")
+    try:
+        values = [float(p) for p in parts]
+    except ValueError:
+        raise InputError("--wind", text, "expected START:STOP:STEP in m/s, e.g. 4:20:1") from None
+    if len(values) == 1:
+        return np.array(values)
+    if len(values) != 3:
+        raise InputError("--wind", text, "expected START:STOP:STEP in m/s, e.g. 4:20:1")
+    start, stop, inc = values
+    if inc <= 0 or stop < start:
+        raise InputError("--wind", text, "the range is empty: need STEP > 0 and STOP >= START")
+    n = int(np.floor((stop - start) / inc + 1e-9)) + 1
+    return start + inc * np.arange(n)
+
+
+def _point(args):
+    turbine_name, wind, omega, opts = args
+    turbine = load_turbine(turbine_name)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # reported once by the parent
+        model = build_rotor(
+            turbine,
+            rows=opts["rows"],
+            columns=opts["columns"],
+            dynamic_stall=opts["dynamic_stall"],
+            inflow_time_scale=opts["inflow_time_scale"],
+            air_density=opts["air_density"],
+            nominal_wind_speed=wind,
+            nominal_rotor_speed=omega,
+        )
+    return settle(model, wind, omega, opts["dt"], max_revolutions=opts["revolutions"])
+
+
+def _parser():
+    p = argparse.ArgumentParser(prog="vawt performance", description=__doc__)
+    p.add_argument("turbine", help="bundled turbine name or path to a turbine .toml")
+    p.add_argument("--rpm", type=float, required=True, help="rotor speed [rpm]")
+    p.add_argument("--wind", required=True, help="wind speeds START:STOP:STEP [m/s]")
+    p.add_argument("--rows", type=int, help="rows N_r (default: the turbine file's)")
+    p.add_argument("--columns", type=int, help="columns N_c (default: the turbine file's)")
+    p.add_argument("--dt", type=float, help="time step [s] (default: 1/5 of a column per step)")
+    p.add_argument("--revolutions", type=int, default=40, help="most revolutions per point")
+    p.add_argument("--dynamic-stall", default="oye", help="dynamic-stall model: oye | none")
+    p.add_argument(
+        "--inflow-time-scale",
+        type=float,
+        default=1.0,
+        help="TUDk time-constant scale (1 dynamic, 0.05 quasi-steady, 20 constant)",
+    )
+    p.add_argument("--air-density", type=float, help="air density [kg/m3] (default: file's)")
+    p.add_argument("--jobs", type=int, default=1, help="wind speeds run in parallel")
+    p.add_argument("--out", type=Path, help="write the table to this CSV file")
+    p.add_argument("--plot", type=Path, help="write a plot of the curves to this PNG file")
+    return p
+
+
+def plot_curve(rows, path: Path, title: str):
+    """Power, torque, thrust and C_P against wind speed."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    data = {name: np.array([r[i] for r in rows]) for i, name in enumerate(COLUMNS)}
+    fig, ax = plt.subplots(2, 2, figsize=(10, 7), constrained_layout=True)
+    items = [
+        ("aero_power", 1e-3, "aerodynamic power [kW]"),
+        ("aero_torque", 1e-3, "aerodynamic torque [kN m]"),
+        ("thrust", 1e-3, "thrust [kN]"),
+        ("cp", 1.0, "power coefficient C_P [-]"),
+    ]
+    for a, (name, scale, label) in zip(ax.flat, items, strict=True):
+        a.plot(data["wind_speed"], data[name] * scale, "o-")
+        a.set_xlabel("wind speed [m/s]")
+        a.set_ylabel(label)
+        a.grid(True)
+    fig.suptitle(title)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    """Run the sweep; print the table; write CSV and plot if asked."""
+    args = _parser().parse_args(argv)
+    try:
+        winds = parse_range(args.wind)
+        turbine = load_turbine(args.turbine)
+        omega = args.rpm * 2 * np.pi / 60
+        if omega == 0:
+            raise InputError("--rpm", args.rpm, "must be non-zero for a performance sweep")
+        columns = args.columns or turbine.columns
+        dt = args.dt or 2 * np.pi / (abs(omega) * columns * 5)
+        opts = dict(
+            rows=args.rows,
+            columns=args.columns,
+            dynamic_stall=args.dynamic_stall,
+            inflow_time_scale=args.inflow_time_scale,
+            air_density=args.air_density,
+            dt=dt,
+            revolutions=args.revolutions,
+        )
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", RuntimeWarning)
+            build_rotor(
+                turbine,
+                args.rows,
+                args.columns,
+                args.dynamic_stall,
+                args.inflow_time_scale,
+                args.air_density,
+                nominal_wind_speed=float(winds.max()),
+                nominal_rotor_speed=omega,
+            )
+        for w in caught[:1]:
+            print(f"note: {w.message}", file=sys.stderr)
+    except InputError as exc:
+        print(f"vawt performance: {exc}", file=sys.stderr)
+        return 2
+    from tqdm import tqdm
+
+    jobs = [(args.turbine, float(v), omega, opts) for v in winds]
+    print(
+        f"{turbine.name}: {args.rpm} rpm, dt = {dt:.4g} s, {len(winds)} wind speeds",
+        file=sys.stderr,
+    )
+    with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+        points = list(
+            tqdm(
+                pool.map(_point, jobs),
+                total=len(jobs),
+                desc="wind speeds",
+                unit="pt",
+                file=sys.stderr,
+            )
+        )
+    rows = [p.row() for p in points]
+    for p in points:
+        if not p.converged:
+            print(
+                f"note: {p.wind_speed} m/s did not settle within {p.revolutions} revolutions",
+                file=sys.stderr,
+            )
+    writer = csv.writer(sys.stdout)
+    writer.writerow(COLUMNS)
+    writer.writerows([f"{v:.6g}" for v in r] for r in rows)
+    if args.out:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        with open(args.out, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(COLUMNS)
+            w.writerows(rows)
+    if args.plot:
+        args.plot.parent.mkdir(parents=True, exist_ok=True)
+        plot_curve(rows, args.plot, f"{turbine.name} at {args.rpm:g} rpm ({args.dynamic_stall})")
+    return 0

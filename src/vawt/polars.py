@@ -1,0 +1,246 @@
+"""Airfoil polars: deep-stall extension and interpolation in angle of attack and Reynolds number.
+
+Pure functions over frozen data. Reading the table files is in :mod:`vawt.polar_files`.
+
+All tables of one airfoil are resampled onto one uniform angle-of-attack grid from -pi to pi
+with a step of 0.1 deg, so that the per-step look-up is an index computation instead of a search.
+Where a table's breakpoints are multiples of 0.1 deg (the NACA tables and the author's library)
+the resampling reproduces the piecewise-linear table exactly; elsewhere (Sandia 0018/50, whose
+breakpoints sit at e.g. -175.08 deg) it moves a corner by at most 0.05 deg.
+
+References
+----------
+K. O. Merz, "A Blade Element Momentum Method for Dynamic Analysis of Vertical Axis Wind
+Turbines - Rev B", NTNU (2011), eqs. (2.7)-(2.13) [R].
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Angle-of-attack grid step of the resampled tables [rad] (0.1 deg).
+ALPHA_STEP = np.pi / 1800.0
+ALPHA_GRID = np.linspace(-np.pi, np.pi, 3601)
+
+
+@dataclass(frozen=True)
+class AirfoilTable:
+    """One polar at one Reynolds number, as read from a file.
+
+    Parameters
+    ----------
+    reynolds : float
+        Reynolds number [-].
+    alpha : numpy.ndarray
+        Angle of attack [rad], strictly increasing.
+    cl, cd, cm : numpy.ndarray
+        Lift, drag and quarter-chord moment coefficients [-].
+    """
+
+    reynolds: float
+    alpha: np.ndarray
+    cl: np.ndarray
+    cd: np.ndarray
+    cm: np.ndarray
+
+
+@dataclass(frozen=True)
+class DeepStallExtension:
+    """Parameters of the deep-stall extension of a table that stops short of +-180 deg.
+
+    Parameters
+    ----------
+    tail_angle : tuple of float
+        Wedge angles of the tail [rad] used on the (positive, negative) alpha side (R 2.12).
+    nose_angle : tuple of float
+        Wedge angles of the nose [rad] on the (positive, negative) alpha side (R 2.12).
+    nose_radius : float
+        Nose radius over chord [-] (R 2.12).
+    """
+
+    tail_angle: tuple[float, float]
+    nose_angle: tuple[float, float]
+    nose_radius: float
+
+
+@dataclass(frozen=True)
+class Polar:
+    """All tables of one airfoil on a common angle-of-attack grid.
+
+    Parameters
+    ----------
+    name : str
+        Airfoil name as the turbine file refers to it.
+    source : str
+        File the tables came from (for messages).
+    reynolds : numpy.ndarray
+        Reynolds numbers of the tables [-], strictly increasing, shape (n_re,).
+    coefficients : numpy.ndarray
+        (C_L, C_D, C_M) on :data:`ALPHA_GRID`, shape (n_re, n_alpha, 3).
+    """
+
+    name: str
+    source: str
+    reynolds: np.ndarray
+    coefficients: np.ndarray
+
+    @property
+    def cl(self) -> np.ndarray:
+        """Lift coefficient on the grid, shape (n_re, n_alpha) [-]."""
+        return self.coefficients[..., 0]
+
+
+def max_drag_coefficient(aspect_ratio: float) -> float:
+    """Drag coefficient of a flat plate normal to the flow (R 2.7).
+
+    Parameters
+    ----------
+    aspect_ratio : float
+        Blade aspect ratio (R_o - R_i)^2 / sum(c L) [-].
+
+    Returns
+    -------
+    float
+        C_D,max = 2 - 0.82 (1 - exp(-17/AR)) [-].
+    """
+    return 2.0 - 0.82 * (1.0 - np.exp(-17.0 / aspect_ratio))  # (R 2.7)
+
+
+def deep_stall(alpha, alpha_s, cl_s, cd_s, cd_max, tail, nose, nose_radius):
+    """Deep-stall coefficients beyond the last table point (R 2.8-2.13).
+
+    Parameters
+    ----------
+    alpha : numpy.ndarray
+        Angles of attack [rad] in (-pi, pi].
+    alpha_s, cl_s, cd_s : float
+        Angle [rad], lift and drag coefficients of the table end point that is matched.
+    cd_max : float
+        Flat-plate drag coefficient [-], :func:`max_drag_coefficient`.
+    tail, nose : float
+        Wedge angles of tail and nose [rad] (Lindenburg's moment model).
+    nose_radius : float
+        Nose radius over chord [-].
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (C_L, C_D, C_M). Beyond +-90 deg the plain flat-plate terms apply, as in the author's
+        code; the matching term vanishes there (it would be singular at +-180 deg).
+    """
+    a = np.asarray(alpha, dtype=float)
+    sa, ca = np.sin(a), np.cos(a)
+    sas, cas = np.sin(alpha_s), np.cos(alpha_s)
+    inner = np.abs(a) <= 0.5 * np.pi
+    with np.errstate(divide="ignore", invalid="ignore"):
+        match_l = (cl_s - cd_max * sas * cas) * sas / cas**2 * ca**2 / sa  # (R 2.8)
+    cl = 0.5 * cd_max * np.sin(2 * a) + np.where(inner, match_l, 0.0)  # (R 2.8)
+    cd = cd_max * sa**2 + np.where(inner, (cd_s - cd_max * sas**2) / cas * ca, 0.0)  # (R 2.9)
+    cn = cl * ca + cd * sa
+    x_cp = 0.5 - 0.35 * (  # (R 2.12) Lindenburg
+        tail * (0.2 + 0.08 * tail)
+        + (0.3 - nose * (0.2 + 0.08 * nose)) * (1.0 - 1.8 * np.sqrt(nose_radius))
+        - 0.3
+    )
+    cm = -cn * (x_cp - 0.16 * (1.0 - 2.0 * np.abs(a) / np.pi) - 0.25)  # (R 2.13)
+    return cl, cd, cm
+
+
+def resample_table(table: AirfoilTable, cd_max: float, extension: DeepStallExtension | None):
+    """Put one table on :data:`ALPHA_GRID`, extending it to +-180 deg if it stops short.
+
+    Parameters
+    ----------
+    table : AirfoilTable
+        The table as read.
+    cd_max : float
+        Flat-plate drag coefficient for the extension [-].
+    extension : DeepStallExtension or None
+        Extension parameters; None for a table that already spans -180..180 deg.
+
+    Returns
+    -------
+    numpy.ndarray
+        (C_L, C_D, C_M) on the grid, shape (n_alpha, 3). Inside the table: linear interpolation
+        of the table; outside: :func:`deep_stall` matched to the end point on that side, which
+        makes the extended polar continuous there.
+    """
+    grid = ALPHA_GRID
+    out = np.empty((grid.size, 3))
+    for j, values in enumerate((table.cl, table.cd, table.cm)):
+        out[:, j] = np.interp(grid, table.alpha, values)
+    if extension is None:
+        return out
+    lo, hi = grid < table.alpha[0], grid > table.alpha[-1]
+    for mask, end, side in ((hi, -1, 0), (lo, 0, 1)):
+        if mask.any():
+            cl, cd, cm = deep_stall(
+                grid[mask],
+                table.alpha[end],
+                table.cl[end],
+                table.cd[end],
+                cd_max,
+                extension.tail_angle[side],
+                extension.nose_angle[side],
+                extension.nose_radius,
+            )
+            out[mask] = np.column_stack([cl, cd, cm])
+    return out
+
+
+def build_polar(name, source, tables, aspect_ratio, extension=None) -> Polar:
+    """Assemble the tables of one airfoil into a :class:`Polar`.
+
+    Parameters
+    ----------
+    name, source : str
+        Airfoil name and file (for messages).
+    tables : list of AirfoilTable
+        Tables in increasing Reynolds number.
+    aspect_ratio : float
+        Blade aspect ratio for C_D,max (R 2.7) [-].
+    extension : DeepStallExtension or None
+        Deep-stall extension parameters, or None when the tables span -180..180 deg.
+
+    Returns
+    -------
+    Polar
+    """
+    cd_max = max_drag_coefficient(aspect_ratio)
+    coeffs = np.stack([resample_table(t, cd_max, extension) for t in tables])
+    reynolds = np.array([t.reynolds for t in tables], dtype=float)
+    if reynolds.size == 1:
+        # A single table: duplicate it so that the Reynolds interpolation has a bracket.
+        reynolds = np.array([reynolds[0], reynolds[0] * (1 + 1e-9)])
+        coeffs = np.concatenate([coeffs, coeffs])
+    return Polar(name=name, source=source, reynolds=reynolds, coefficients=coeffs)
+
+
+def lookup(polar: Polar, alpha, reynolds):
+    """Coefficients at angles of attack and Reynolds numbers, bilinear, Re clamped to the tables.
+
+    Parameters
+    ----------
+    polar : Polar
+        The airfoil.
+    alpha : numpy.ndarray
+        Angle of attack [rad] in [-pi, pi].
+    reynolds : numpy.ndarray
+        Reynolds number [-], same shape as ``alpha``; values outside the tables use the
+        nearest table (clamped).
+
+    Returns
+    -------
+    numpy.ndarray
+        (C_L, C_D, C_M) stacked on a new last axis, shape ``alpha.shape + (3,)``.
+    """
+    fa = (np.asarray(alpha) + np.pi) * (1.0 / ALPHA_STEP)
+    ia = np.minimum(fa.astype(np.intp), ALPHA_GRID.size - 2)
+    wa = (fa - ia)[..., None]
+    re = polar.reynolds
+    ir = np.clip(np.searchsorted(re, reynolds) - 1, 0, re.size - 2)
+    wr = np.clip((reynolds - re[ir]) / (re[ir + 1] - re[ir]), 0.0, 1.0)[..., None]
+    c = polar.coefficients
+    lo = c[ir, ia] + wa * (c[ir, ia + 1] - c[ir, ia])
+    hi = c[ir + 1, ia] + wa * (c[ir + 1, ia + 1] - c[ir + 1, ia])
+    return lo + wr * (hi - lo)

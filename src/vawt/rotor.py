@@ -1,0 +1,458 @@
+"""The ghost-blade rotor: N_c blades (N_b real), dynamic stall per blade, TUDk inflow per element.
+
+Contract (as the other dynamic models): :func:`build_rotor` fixes the parameters,
+:func:`initial_state` gives the state record, :func:`step` advances it over dt and returns the
+outputs. The state is an explicit frozen record of arrays, so that an FMU can save and restore it.
+
+Order within a step (time t -> t + dt): the azimuth advances with the rotor speed; the incoming
+velocity V0 is evaluated at the surface elements (upwind: the wind relative to the moving
+platform; downwind: V_m = V0 + 2 V_i of the upwind partner, R 3.2); every blade interpolates
+V0 + V_i from the two surface elements it lies between; the blade forces follow from the polars
+and the dynamic-stall state; they are mapped back to the surface, the momentum balance gives the
+quasi-steady induction (P 2), and the TUDk filter updates V_i (P 3-4), which the blades use in the
+next step (paper section 2).
+
+References
+----------
+K. O. Merz, Energy Procedia 24 (2012) 44-51 [P]; Rev B report (2011) [R].
+"""
+
+import warnings
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from vawt import dynamic_inflow
+from vawt.dynamic_stall import MODELS
+from vawt.errors import InputError
+from vawt.geometry import BladeElements, SweptSurface, blade_elements, swept_surface
+from vawt.polars import lookup
+from vawt.turbine_files import Turbine, check_columns
+from vawt.wind import incoming_velocity
+
+#: Velocity floor [m/s] of the momentum balance and the stall time constant (author's SMALLV).
+SMALL_VELOCITY = 0.1
+#: Dynamic-stall time constant factor: tau = 3.7 c / |V| (the author's code).
+STALL_TIME_FACTOR = 3.7
+
+
+@dataclass(frozen=True)
+class RotorModel:
+    """Everything fixed for a run: geometry, polars, options (built by :func:`build_rotor`)."""
+
+    turbine: Turbine
+    blade: BladeElements
+    surface: SweptSurface
+    blades: int
+    rows: int
+    columns: int
+    air_density: float
+    dynamic_viscosity: float
+    outer_radius: float
+    inflow_time_scale: float
+    rotor_center_height: float
+    dynamic_stall: str
+    stall_parameters: object
+    field: object
+    probe: tuple
+    real: np.ndarray
+    groups: tuple
+    # Per-row constants, shape (N_r, 1) or (3, N_r, 1), precomputed for the step.
+    position: np.ndarray
+    chord_axis: np.ndarray
+    normal_axis: np.ndarray
+    span_z: np.ndarray
+    reynolds_factor: np.ndarray
+    force_factor: np.ndarray
+    moment_factor: np.ndarray
+    tau_factor: np.ndarray
+    momentum_factor: np.ndarray
+    sampled: np.ndarray
+
+
+@dataclass(frozen=True)
+class RotorState:
+    """State record of the rotor at one time.
+
+    Parameters
+    ----------
+    time : float
+        Time [s].
+    azimuth : float
+        Azimuth of real blade 1 [rad], from +X about +Z.
+    separation : numpy.ndarray
+        Oye separation parameter s of every blade element [-], shape (N_r, N_c).
+    stall_flag : numpy.ndarray
+        Sign-reversal flag of every blade element (int8), shape (N_r, N_c).
+    inflow_intermediate : numpy.ndarray
+        TUDk intermediate v' per surface element, rotor frame [m/s], shape (3, N_r, N_c).
+    induced_velocity : numpy.ndarray
+        Induced velocity V_i per surface element, rotor frame [m/s], shape (3, N_r, N_c).
+    quasi_steady_induced_velocity : numpy.ndarray
+        Last quasi-steady induction V_iq, rotor frame [m/s], shape (3, N_r, N_c).
+    """
+
+    time: float
+    azimuth: float
+    separation: np.ndarray
+    stall_flag: np.ndarray
+    inflow_intermediate: np.ndarray
+    induced_velocity: np.ndarray
+    quasi_steady_induced_velocity: np.ndarray
+
+
+@dataclass(frozen=True)
+class RotorOutputs:
+    """Rotor loads (real blades only) and per-element diagnostics after a step.
+
+    Parameters
+    ----------
+    thrust, side_force : float
+        Rotor force along +X and +Y [N].
+    aero_torque : float
+        Aerodynamic torque about +Z [N m].
+    aero_power : float
+        aero_torque * rotor_speed [W].
+    azimuth : float
+        Azimuth of real blade 1 [rad], wrapped to [0, 2 pi).
+    induced_velocity_probe : float
+        X component of V_i at the probe surface element [m/s].
+    angle_of_attack_probe : float
+        Angle of attack interpolated to the probe column [rad].
+    angle_of_attack, separation : numpy.ndarray
+        Per blade element (N_r, N_c) [rad], [-]; blade b is at azimuth + 2 pi b / N_c.
+    induced_velocity : numpy.ndarray
+        Per surface element, rotor frame (3, N_r, N_c) [m/s].
+    blade_force : numpy.ndarray
+        Force on every blade element, rotor frame (3, N_r, N_c) [N].
+    """
+
+    thrust: float
+    side_force: float
+    aero_torque: float
+    aero_power: float
+    azimuth: float
+    induced_velocity_probe: float
+    angle_of_attack_probe: float
+    angle_of_attack: np.ndarray
+    separation: np.ndarray
+    induced_velocity: np.ndarray
+    blade_force: np.ndarray
+
+
+def _col(v):
+    return np.asarray(v, dtype=float)[:, None]
+
+
+def _reynolds_note(turbine, blade, rho, mu, wind, omega):
+    """Warn once when the nominal Reynolds numbers leave an airfoil's tables (they are clamped)."""
+    speed = np.hypot(blade.radius * omega, wind)
+    re = rho * speed * blade.chord / mu
+    for name, polar in turbine.polars.items():
+        rows = np.array([a == name for a in blade.airfoil])
+        lo, hi = re[rows].min(), re[rows].max()
+        if lo < polar.reynolds[0] or hi > polar.reynolds[-1]:
+            warnings.warn(
+                f"{polar.source}: nominal Reynolds numbers {lo:.3g}..{hi:.3g} leave the tables "
+                f"({polar.reynolds[0]:.3g}..{polar.reynolds[-1]:.3g}); coefficients are taken from "
+                "the nearest table (clamped)",
+                RuntimeWarning,
+                stacklevel=3,
+            )
+    return re
+
+
+def build_rotor(
+    turbine: Turbine,
+    rows=None,
+    columns=None,
+    dynamic_stall="oye",
+    inflow_time_scale=1.0,
+    air_density=None,
+    rotor_center_height=None,
+    field=None,
+    nominal_wind_speed=8.0,
+    nominal_rotor_speed=None,
+) -> RotorModel:
+    """Discretise a turbine into the ghost-blade rotor model.
+
+    Parameters
+    ----------
+    turbine : Turbine
+        From :func:`vawt.turbine_files.load_turbine`.
+    rows, columns : int, optional
+        N_r (>= 2) and N_c (an even multiple of N_b); default: the turbine file's.
+    dynamic_stall : str
+        A key of :data:`vawt.dynamic_stall.MODELS` (``oye``, ``none``).
+    inflow_time_scale : float
+        Multiplier of the TUDk time constants (1 dynamic, 0.05 quasi-steady, 20 constant).
+    air_density : float, optional
+        rho [kg/m3]; default: the turbine file's.
+    rotor_center_height : float, optional
+        Rotor centre above ground [m] for sampling a wind field; default: the file's.
+    field : vawt.turbulence.TurbulenceBox, optional
+        Turbulent inflow; None for uniform.
+    nominal_wind_speed : float
+        V_inf [m/s] for fixing the dynamic-stall constants (R 2.21).
+    nominal_rotor_speed : float, optional
+        Omega [rad/s] for the same; default: tip-speed ratio 4 at ``nominal_wind_speed``.
+
+    Returns
+    -------
+    RotorModel
+    """
+    rows = turbine.rows if rows is None else int(rows)
+    columns = turbine.columns if columns is None else int(columns)
+    if rows < 2:
+        raise InputError(turbine.source, "rows", f"must be >= 2, got {rows}")
+    check_columns(turbine.source, "columns", columns, turbine.blades)
+    if dynamic_stall not in MODELS:
+        raise InputError(
+            "rotor", "dynamic_stall", f"must be one of {sorted(MODELS)}, got {dynamic_stall!r}"
+        )
+    if not inflow_time_scale > 0:
+        raise InputError("rotor", "inflow_time_scale", f"must be > 0, got {inflow_time_scale}")
+    rho = turbine.air_density if air_density is None else float(air_density)
+    if not rho > 0:
+        raise InputError("rotor", "air_density", f"must be > 0 kg/m3, got {rho}")
+    blade = blade_elements(turbine, rows)
+    surface = swept_surface(blade, columns)
+    mu = turbine.dynamic_viscosity
+    radius = turbine.outer_radius
+    omega = (
+        4.0 * nominal_wind_speed / radius if nominal_rotor_speed is None else nominal_rotor_speed
+    )
+    re_nominal = _reynolds_note(turbine, blade, rho, mu, nominal_wind_speed, abs(omega))
+    stall = MODELS[dynamic_stall]
+    z = blade.position[:, 2]
+    probe_row = int(np.argmin(np.abs(z)))
+    groups = tuple(
+        (turbine.polars[name], np.array([a == name for a in blade.airfoil]))
+        for name in turbine.polars
+    )
+    return RotorModel(
+        turbine=turbine,
+        blade=blade,
+        surface=surface,
+        blades=turbine.blades,
+        rows=rows,
+        columns=columns,
+        air_density=rho,
+        dynamic_viscosity=mu,
+        outer_radius=radius,
+        inflow_time_scale=float(inflow_time_scale),
+        rotor_center_height=(
+            turbine.rotor_center_height
+            if rotor_center_height is None
+            else float(rotor_center_height)
+        ),
+        dynamic_stall=dynamic_stall,
+        stall_parameters=stall.parameters(turbine.polars, blade.airfoil, re_nominal),
+        field=field,
+        probe=(probe_row, columns // 2 - 1),
+        real=np.arange(0, columns, columns // turbine.blades),
+        groups=groups,
+        position=blade.position.T[:, :, None],
+        chord_axis=blade.chord_axis.T[:, :, None],
+        normal_axis=blade.normal_axis.T[:, :, None],
+        span_z=_col(blade.span_axis[:, 2]),
+        reynolds_factor=_col(rho * blade.chord / mu),
+        force_factor=_col(0.5 * rho * blade.chord * blade.length),
+        moment_factor=_col(0.5 * rho * blade.chord**2 * blade.length),
+        tau_factor=_col(STALL_TIME_FACTOR * blade.chord),
+        momentum_factor=(turbine.blades / columns) / (2.0 * rho * surface.area),  # (P 2), f = 1
+        sampled=np.setdiff1d(np.arange(columns), surface.partner),
+    )
+
+
+def initial_state(model: RotorModel, azimuth=0.0, time=0.0) -> RotorState:
+    """Attached flow and no induction (V_i = 0) at ``time``.
+
+    Parameters
+    ----------
+    model : RotorModel
+    azimuth : float
+        Azimuth of real blade 1 [rad].
+    time : float
+        Start time [s].
+    """
+    shape = (model.rows, model.columns)
+    zeros3 = np.zeros((3, *shape))
+    return RotorState(
+        time=float(time),
+        azimuth=float(azimuth),
+        separation=np.zeros(shape),
+        stall_flag=np.zeros(shape, dtype=np.int8),
+        inflow_intermediate=zeros3,
+        induced_velocity=zeros3.copy(),
+        quasi_steady_induced_velocity=zeros3.copy(),
+    )
+
+
+def _incoming(model: RotorModel, state_v, time, wind_speed, surge_position, surge_velocity):
+    """V0 at every surface element (rotor-relative), with V_m on the downwind partners (R 3.2)."""
+    surf = model.surface
+    if model.field is None:
+        v0 = np.zeros((3, model.rows, model.columns))
+        v0[0] = wind_speed
+    else:
+        v0 = np.empty((3, model.rows, model.columns))
+        cols = model.sampled
+        v0[:, :, cols] = incoming_velocity(
+            model.field,
+            surf.centroid[:, :, cols],
+            time,
+            wind_speed,
+            surge_position,
+            model.rotor_center_height,
+        )
+    v0[0] -= surge_velocity  # the swept surface moves with the platform
+    up = surf.upwind
+    v0[:, :, surf.partner] = v0[:, :, up] + 2.0 * state_v[:, :, up]  # (R 3.2)
+    return v0
+
+
+def _coefficients(model: RotorModel, alpha, reynolds):
+    """(C_L, C_D, C_M) per blade element, one look-up per airfoil."""
+    if len(model.groups) == 1:
+        c = lookup(model.groups[0][0], alpha, reynolds)
+    else:
+        c = np.empty(alpha.shape + (3,))
+        for polar, rows in model.groups:
+            c[rows] = lookup(polar, alpha[rows], reynolds[rows])
+    return c[..., 0], c[..., 1], c[..., 2]
+
+
+def _blade_flow(model: RotorModel, u_surface, lo, hi, w, cos_b, sin_b, rotor_speed):
+    """Relative velocity at every blade element in its airfoil axes (PHYSICS 2-3)."""
+    u = (1.0 - w) * u_surface[:, :, lo] + w * u_surface[:, :, hi]
+    ux = cos_b * u[0] + sin_b * u[1]  # to the blade's own frame
+    uy = cos_b * u[1] - sin_b * u[0]
+    p = model.position
+    wx = ux + rotor_speed * p[1]  # minus blade velocity Omega (-offset, r, 0)
+    wy = uy - rotor_speed * p[0]
+    wz = u[2]
+    ca, na = model.chord_axis, model.normal_axis
+    vx = wx * ca[0] + wy * ca[1] + wz * ca[2]
+    vy = wx * na[0] + wy * na[1] + wz * na[2]
+    return vx, vy
+
+
+def _momentum(model: RotorModel, force_surface, v0, vi):
+    """Quasi-steady induction in surface coordinates with the bounds of PHYSICS 6 (P 2, R 3.1)."""
+    basis = model.surface.basis
+    f_s = np.einsum("ajrc,jrc->arc", basis, force_surface)
+    v0_s = np.einsum("ajrc,jrc->arc", basis, v0)
+    vi_n = np.einsum("jrc,jrc->rc", basis[2], vi)
+    denom = np.maximum(np.abs(v0_s[2] + vi_n), SMALL_VELOCITY)
+    vq_s = -f_s * (model.momentum_factor / denom)  # (P 2)
+    comp = np.where(v0_s >= 0, 1.0, -1.0) * np.maximum(np.abs(v0_s), SMALL_VELOCITY)
+    vq_s = np.clip(vq_s / comp, -0.5, 0.0) * comp  # V_iq,j / V0_s,j in [-0.5, 0] (R 3.1)
+    return np.einsum("ajrc,arc->jrc", basis, vq_s)
+
+
+def step(
+    model: RotorModel,
+    state: RotorState,
+    dt,
+    wind_speed,
+    rotor_speed,
+    surge_position=0.0,
+    surge_velocity=0.0,
+):
+    """Advance the rotor over one step.
+
+    Parameters
+    ----------
+    model : RotorModel
+    state : RotorState
+        State at time t.
+    dt : float
+        Step [s] (> 0).
+    wind_speed : float
+        Mean wind speed [m/s] over the step.
+    rotor_speed : float
+        Rotor speed Omega [rad/s] over the step.
+    surge_position, surge_velocity : float
+        Platform surge [m] and surge velocity [m/s].
+
+    Returns
+    -------
+    tuple
+        (RotorState at t + dt, RotorOutputs at t + dt).
+    """
+    nc = model.columns
+    dpsi = 2.0 * np.pi / nc
+    time = state.time + dt
+    psi0 = state.azimuth + rotor_speed * dt
+    vi = state.induced_velocity
+    v0 = _incoming(model, vi, time, wind_speed, surge_position, surge_velocity)
+    # Blade b sits between columns lo[b] and hi[b] = lo[b] + 1 with weights 1 - w and w (R 3.4).
+    frac = (psi0 / dpsi - 0.5) % nc
+    k0 = int(frac) % nc
+    w = frac - int(frac)
+    cols = np.arange(nc)
+    lo = (cols + k0) % nc
+    hi = (lo + 1) % nc
+    psi_b = psi0 + cols * dpsi
+    cos_b, sin_b = np.cos(psi_b), np.sin(psi_b)
+    vx, vy = _blade_flow(model, v0 + vi, lo, hi, w, cos_b, sin_b, rotor_speed)
+    speed = np.hypot(vx, vy)
+    alpha = np.arctan2(vy, vx)
+    cl_q, cd, cm = _coefficients(model, alpha, speed * model.reynolds_factor)
+    tau = model.tau_factor / np.maximum(speed, SMALL_VELOCITY)
+    s, flag, cl = MODELS[model.dynamic_stall].update(
+        model.stall_parameters, state.separation, state.stall_flag, alpha, cl_q, tau, dt
+    )
+    q = model.force_factor * speed
+    fxa = q * (cd * vx - cl * vy)  # speed^2 (C_D cos a - C_L sin a)
+    fya = q * (cl * vx + cd * vy)  # speed^2 (C_L cos a + C_D sin a)
+    ca, na = model.chord_axis, model.normal_axis
+    f_local = fxa * ca + fya * na  # (3, N_r, N_c) in the blade's own frame
+    p = model.position
+    torque = (
+        p[0] * f_local[1] - p[1] * f_local[0] - model.moment_factor * speed**2 * cm * model.span_z
+    )
+    force = np.stack(
+        [
+            cos_b * f_local[0] - sin_b * f_local[1],
+            sin_b * f_local[0] + cos_b * f_local[1],
+            f_local[2],
+        ]
+    )
+    # Surface element j takes 1 - w of the blade just past it and w of the one before (R 3.4).
+    ahead, behind = (cols - k0) % nc, (cols - k0 - 1) % nc
+    vq = _momentum(model, (1.0 - w) * force[:, :, ahead] + w * force[:, :, behind], v0, vi)
+    tau1, tau2 = dynamic_inflow.time_constants(
+        model.outer_radius,
+        np.sqrt(np.einsum("jrc,jrc->rc", v0, v0)),
+        np.sqrt(np.einsum("jrc,jrc->rc", vq, vq)),
+        model.inflow_time_scale,
+    )
+    v_int, v_new = dynamic_inflow.update(
+        state.inflow_intermediate, vi, state.quasi_steady_induced_velocity, vq, tau1, tau2, dt
+    )
+    real = model.real
+    q_aero = float(torque[:, real].sum())
+    pr, pc = model.probe
+    alpha_probe = (1.0 - w) * alpha[pr, ahead[pc]] + w * alpha[pr, behind[pc]]
+    new_state = RotorState(time, psi0, s, flag, v_int, v_new, vq)
+    out = RotorOutputs(
+        thrust=float(force[0][:, real].sum()),
+        side_force=float(force[1][:, real].sum()),
+        aero_torque=q_aero,
+        aero_power=q_aero * rotor_speed,
+        azimuth=psi0 % (2.0 * np.pi),
+        induced_velocity_probe=float(v_new[0, pr, pc]),
+        angle_of_attack_probe=float(alpha_probe),
+        angle_of_attack=alpha,
+        separation=s,
+        induced_velocity=v_new,
+        blade_force=force,
+    )
+    return new_state, out
+
+
+def with_time(state: RotorState, time: float) -> RotorState:
+    """The same state at another time label (e.g. after a settling run)."""
+    return replace(state, time=float(time))

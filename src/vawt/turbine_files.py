@@ -1,0 +1,312 @@
+"""Read turbine files (TOML) from ``models/turbines/`` and validate them strictly.
+
+A turbine file holds::
+
+    name = "sandia17m"
+    blades = 2                       # number of real blades N_b
+    air_density = 1.001              # [kg/m3]
+    dynamic_viscosity = 1.824e-5     # [Pa s]
+    rows = 20                        # default rows N_r (blade elements)
+    columns = 36                     # default columns N_c (azimuth), a multiple of blades
+    rotor_center_height = 13.0       # [m] equator above ground, for sampling wind fields
+    description = "..."              # optional
+    [airfoils.NAME]                  # one table per airfoil used by the blade
+    file = "../airfoils/X.dat"       # relative to the turbine file
+    format = "cactus" | "merz"
+    id = "naca0012"                  # merz format only: the airfoil id in the library
+    [blade]
+    node_r = [...]                   # node radius [m], >= 0
+    node_z = [...]                   # node height from the equator [m]
+    node_offset = [...]              # optional tangential offset [m]
+    chord = [...] or c               # per element [m], > 0
+    twist_deg = [...] or t           # per element [deg]
+    airfoil = [...] or "NAME"        # per element
+
+Unknown keys are errors; every error names the file, the key and the allowed range.
+"""
+
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from vawt.errors import InputError
+from vawt.paths import models_dir
+from vawt.polar_files import read_cactus, read_merz_library
+from vawt.polars import DeepStallExtension, Polar, build_polar
+
+_TOP_KEYS = {
+    "name": str,
+    "description": str,
+    "blades": int,
+    "air_density": float,
+    "dynamic_viscosity": float,
+    "rows": int,
+    "columns": int,
+    "rotor_center_height": float,
+    "airfoils": dict,
+    "blade": dict,
+}
+_REQUIRED = {
+    "name",
+    "blades",
+    "air_density",
+    "dynamic_viscosity",
+    "rows",
+    "columns",
+    "airfoils",
+    "blade",
+}
+_BLADE_KEYS = {"node_r", "node_z", "node_offset", "chord", "twist_deg", "airfoil"}
+_AIRFOIL_KEYS = {"file", "format", "id"}
+
+#: Deep-stall extension for a CACTUS table that stops short of +-180 deg: the wedge angles and
+#: nose radius of the author's NACA 0012 library (a 12-18 % symmetric section).
+DEFAULT_EXTENSION = DeepStallExtension(
+    tail_angle=(np.radians(-5.0), np.radians(5.0)),
+    nose_angle=(np.radians(-5.0), np.radians(5.0)),
+    nose_radius=0.10,
+)
+
+
+@dataclass(frozen=True)
+class Turbine:
+    """A Darrieus rotor as defined by its file.
+
+    Parameters
+    ----------
+    name, source : str
+        Turbine name and the file it came from.
+    blades : int
+        Number of real blades N_b.
+    air_density : float
+        Air density rho [kg/m3].
+    dynamic_viscosity : float
+        Dynamic viscosity mu [Pa s].
+    rows, columns : int
+        Default number of rows N_r and columns N_c of the swept surface.
+    rotor_center_height : float
+        Height of the rotor centre (equator on the axis) above ground [m].
+    node_r, node_z, node_offset : numpy.ndarray
+        Blade nodes: radius [m], height from the equator [m], tangential offset [m].
+    chord, twist : numpy.ndarray
+        Per element: chord [m] and twist [rad].
+    airfoil : tuple of str
+        Per element: airfoil name, a key of ``polars``.
+    polars : dict of str to Polar
+        The airfoils, extended to +-180 deg.
+    """
+
+    name: str
+    source: str
+    blades: int
+    air_density: float
+    dynamic_viscosity: float
+    rows: int
+    columns: int
+    rotor_center_height: float
+    node_r: np.ndarray
+    node_z: np.ndarray
+    node_offset: np.ndarray
+    chord: np.ndarray
+    twist: np.ndarray
+    airfoil: tuple
+    polars: dict
+
+    @property
+    def element_lengths(self) -> np.ndarray:
+        """Element lengths L_i [m]."""
+        return np.sqrt(
+            np.diff(self.node_r) ** 2 + np.diff(self.node_z) ** 2 + np.diff(self.node_offset) ** 2
+        )
+
+    @property
+    def outer_radius(self) -> float:
+        """Largest node radius R [m]."""
+        return float(np.max(self.node_r))
+
+
+def resolve_turbine_path(name_or_path) -> Path:
+    """Bundled turbine name (``models/turbines/NAME.toml``) or a path to a file."""
+    path = Path(name_or_path)
+    if path.suffix == ".toml" or path.exists():
+        if not path.is_file():
+            raise InputError(path, "turbine", "no such turbine file")
+        return path
+    bundled = models_dir() / "turbines" / f"{name_or_path}.toml"
+    if not bundled.is_file():
+        names = sorted(p.stem for p in (models_dir() / "turbines").glob("*.toml"))
+        raise InputError(name_or_path, "turbine", f"unknown turbine; bundled ones are {names}")
+    return bundled
+
+
+def _typed(path, key, value, kind):
+    if kind is float and isinstance(value, int) and not isinstance(value, bool):
+        value = float(value)
+    if not isinstance(value, kind) or isinstance(value, bool):
+        raise InputError(path, key, f"must be of type {kind.__name__}, got {value!r}")
+    return value
+
+
+def _positive(path, key, value, minimum=0.0, strict=True):
+    if (value <= minimum) if strict else (value < minimum):
+        rel = ">" if strict else ">="
+        raise InputError(path, key, f"must be {rel} {minimum}, got {value}")
+    return value
+
+
+def _per_element(path, blade, key, n, kind):
+    value = blade.get(key)
+    if isinstance(value, list):
+        if len(value) != n:
+            raise InputError(
+                path, f"blade.{key}", f"needs {n} values (one per element), got {len(value)}"
+            )
+        return [_typed(path, f"blade.{key}", v, kind) for v in value]
+    return [_typed(path, f"blade.{key}", value, kind)] * n
+
+
+def _blade(path, blade):
+    unknown = set(blade) - _BLADE_KEYS
+    if unknown:
+        raise InputError(
+            path, f"blade.{sorted(unknown)[0]}", f"unknown key; allowed: {sorted(_BLADE_KEYS)}"
+        )
+    for key in ("node_r", "node_z", "chord", "twist_deg", "airfoil"):
+        if key not in blade:
+            raise InputError(path, f"blade.{key}", "missing")
+    r = np.array([_typed(path, "blade.node_r", v, float) for v in blade["node_r"]])
+    z = np.array([_typed(path, "blade.node_z", v, float) for v in blade["node_z"]])
+    if r.size < 2:
+        raise InputError(path, "blade.node_r", f"needs at least two nodes, got {r.size}")
+    if z.size != r.size:
+        raise InputError(path, "blade.node_z", f"needs {r.size} values like node_r, got {z.size}")
+    off = np.zeros_like(r)
+    if "node_offset" in blade:
+        off = np.array([_typed(path, "blade.node_offset", v, float) for v in blade["node_offset"]])
+        if off.size != r.size:
+            raise InputError(path, "blade.node_offset", f"needs {r.size} values, got {off.size}")
+    if np.any(r < 0):
+        raise InputError(path, "blade.node_r", "radius must be >= 0 m")
+    n = r.size - 1
+    chord = np.array(_per_element(path, blade, "chord", n, float))
+    if np.any(chord <= 0):
+        raise InputError(path, "blade.chord", f"must be > 0 m, got {chord.min()}")
+    twist = np.radians(_per_element(path, blade, "twist_deg", n, float))
+    foil = tuple(_per_element(path, blade, "airfoil", n, str))
+    lengths = np.sqrt(np.diff(r) ** 2 + np.diff(z) ** 2 + np.diff(off) ** 2)
+    if np.any(lengths <= 0):
+        raise InputError(path, "blade.node_r/node_z", "two consecutive nodes coincide")
+    if np.any(0.5 * (r[1:] + r[:-1]) <= 0):
+        raise InputError(path, "blade.node_r", "an element lies on the axis (centroid radius 0)")
+    return r, z, off, chord, twist, foil
+
+
+def _polar(path, name, spec, aspect_ratio) -> Polar:
+    where = f"airfoils.{name}"
+    unknown = set(spec) - _AIRFOIL_KEYS
+    if unknown:
+        raise InputError(
+            path, f"{where}.{sorted(unknown)[0]}", f"unknown key; allowed: {sorted(_AIRFOIL_KEYS)}"
+        )
+    if "file" not in spec or "format" not in spec:
+        raise InputError(path, where, "needs 'file' and 'format'")
+    table_path = (Path(path).parent / spec["file"]).resolve()
+    if not table_path.is_file():
+        raise InputError(path, f"{where}.file", f"no such airfoil table {spec['file']!r}")
+    fmt = spec["format"]
+    if fmt == "cactus":
+        tables = read_cactus(table_path)
+        full = all(t.alpha[0] <= -np.pi + 1e-9 and t.alpha[-1] >= np.pi - 1e-9 for t in tables)
+        extension = None if full else DEFAULT_EXTENSION
+    elif fmt == "merz":
+        if "id" not in spec:
+            raise InputError(path, f"{where}.id", "the merz format needs the airfoil id")
+        tables, extension = read_merz_library(table_path, spec["id"])
+        if extension is None and not all(
+            t.alpha[0] <= -np.pi + 1e-9 and t.alpha[-1] >= np.pi - 1e-9 for t in tables
+        ):
+            extension = DEFAULT_EXTENSION
+    else:
+        raise InputError(path, f"{where}.format", f"must be 'cactus' or 'merz', got {fmt!r}")
+    return build_polar(name, table_path.name, tables, aspect_ratio, extension)
+
+
+def load_turbine(name_or_path) -> Turbine:
+    """Load and validate a turbine file.
+
+    Parameters
+    ----------
+    name_or_path : str or pathlib.Path
+        A bundled turbine name (``sandia17m``, ``sandia34m``, ``merz2012_130m``) or a path.
+
+    Returns
+    -------
+    Turbine
+
+    Raises
+    ------
+    InputError
+        Naming the file, the key and what is allowed.
+    """
+    path = resolve_turbine_path(name_or_path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(path, "syntax", f"not valid TOML: {exc}") from None
+    unknown = set(data) - set(_TOP_KEYS)
+    if unknown:
+        raise InputError(path, sorted(unknown)[0], f"unknown key; allowed: {sorted(_TOP_KEYS)}")
+    missing = _REQUIRED - set(data)
+    if missing:
+        raise InputError(path, sorted(missing)[0], "missing")
+    top = {k: _typed(path, k, data[k], kind) for k, kind in _TOP_KEYS.items() if k in data}
+    blades = _positive(path, "blades", top["blades"], 1, strict=False)
+    _positive(path, "air_density", top["air_density"])
+    _positive(path, "dynamic_viscosity", top["dynamic_viscosity"])
+    _positive(path, "rows", top["rows"], 2, strict=False)
+    columns = _positive(path, "columns", top["columns"], 2, strict=False)
+    check_columns(path, "columns", columns, blades)
+    r, z, off, chord, twist, foil = _blade(path, top["blade"])
+    missing_foils = sorted(set(foil) - set(top["airfoils"]))
+    if missing_foils:
+        raise InputError(
+            path,
+            "blade.airfoil",
+            f"airfoil {missing_foils[0]!r} has no [airfoils.{missing_foils[0]}] table",
+        )
+    lengths = np.sqrt(np.diff(r) ** 2 + np.diff(z) ** 2 + np.diff(off) ** 2)
+    aspect_ratio = (r.max() - r.min()) ** 2 / float(np.sum(chord * lengths))  # (R 2.7)
+    polars = {
+        name: _polar(path, name, spec, aspect_ratio)
+        for name, spec in top["airfoils"].items()
+        if name in foil
+    }
+    return Turbine(
+        name=top["name"],
+        source=str(path.name),
+        blades=blades,
+        air_density=top["air_density"],
+        dynamic_viscosity=top["dynamic_viscosity"],
+        rows=top["rows"],
+        columns=columns,
+        rotor_center_height=top.get("rotor_center_height", float(np.max(np.abs(z)))),
+        node_r=r,
+        node_z=z,
+        node_offset=off,
+        chord=chord,
+        twist=twist,
+        airfoil=foil,
+        polars=polars,
+    )
+
+
+def check_columns(source, field, columns, blades):
+    """N_c must be an even multiple of N_b >= 2 (ghost blades, streamtube pairs)."""
+    if columns < 2 or columns % blades or columns % 2:
+        raise InputError(
+            source,
+            field,
+            f"columns must be an even multiple of the number of blades ({blades}), got {columns}",
+        )
