@@ -71,18 +71,22 @@ def update(v_int, v, vq_start, vq_end, tau1, tau2, dt):
     tuple of numpy.ndarray
         (v', v) at the end of the step.
     """
-    slope = (vq_end - vq_start) / dt
-    e1, e2 = np.exp(-dt / tau1), np.exp(-dt / tau2)
-    # y = v' - 0.6 v_q obeys tau1 y' + y = 0.4 v_q(t), so
-    # y(t) = 0.4 v_q(t) - 0.4 s tau1 + C e^(-t/tau1)
-    c = v_int - 0.6 * vq_start - 0.4 * vq_start + 0.4 * slope * tau1
-    y_end = 0.4 * vq_end - 0.4 * slope * tau1 + c * e1
-    # v' = A + B t + C e^(-t/tau1) with A = vq_start - 0.4 s tau1, B = s; then tau2 v' + v = v'.
-    a0 = vq_start - 0.4 * slope * tau1
-    d = c * tau1 / (tau1 - tau2)
-    e = v - a0 + slope * tau2 - d
-    v_end = a0 + slope * (dt - tau2) + d * e1 + e * e2
-    return y_end + 0.6 * vq_end, v_end
+    # Closed form written as combinations of the four input vectors with per-element weights,
+    # so that the work on the 3-component arrays stays small. With r = tau/dt,
+    # q0 = vq_start, q1 = vq_end and y = v' - 0.6 v_q, tau1 y' + y = 0.4 v_q(t) gives
+    #   y(t) = 0.4 v_q(t) - 0.4 (q1 - q0) r1 + C e^(-t/tau1),  C = v'_0 - q0 + 0.4 (q1 - q0) r1;
+    # then v' = A + B t + C e^(-t/tau1) with A = q0 - 0.4 (q1 - q0) r1, B = (q1 - q0)/dt, and
+    # tau2 v' + v = v' gives v(t) = A + B (t - tau2) + D e^(-t/tau1) + E e^(-t/tau2),
+    # D = C tau1/(tau1 - tau2), E = v_0 - A + B tau2 - D.
+    r1, r2 = tau1 / dt, tau2 / dt
+    e1, e2 = np.exp(-1.0 / r1), np.exp(-1.0 / r2)
+    g = tau1 / (tau1 - tau2)
+    dq = vq_end - vq_start
+    c = v_int - vq_start + 0.4 * r1 * dq
+    a0 = vq_start - 0.4 * r1 * dq
+    v_int_end = vq_end - 0.4 * r1 * dq + c * e1
+    v_end = a0 * (1.0 - e2) + dq * (1.0 - r2 * (1.0 - e2)) + c * (g * (e1 - e2)) + v * e2
+    return v_int_end, v_end
 
 
 def transfer_function(frequency, tau1, tau2):

@@ -59,9 +59,10 @@ def quasi_steady_separation(cl_q, alpha, alpha_zero, slope, alpha_fs_pos, alpha_
     with the ratio held in [1/4, 1] (so |s_q| in [0, 1]) and s_q = +-1 beyond alpha_FS.
     """
     d = alpha - alpha_zero
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.clip(cl_q / (slope * d), 0.25, 1.0)
-    ratio = np.where(np.isfinite(ratio), ratio, 1.0)  # alpha = alpha_z: attached
+    # cl_q / (slope d) without a division by zero: at d = 0 the ratio is 1 (attached); the
+    # 1e-12 changes the ratio by < 1e-10 relative for |d| > 1e-2 rad.
+    tiny = 1e-12
+    ratio = np.minimum(np.maximum((cl_q * d + tiny) / (slope * d * d + tiny), 0.25), 1.0)
     s_q = np.sign(d) * (1.0 - (2.0 * np.sqrt(ratio) - 1.0) ** 2)  # (R 2.19)
     s_q = np.where(alpha > alpha_fs_pos, 1.0, s_q)
     return np.where(alpha < alpha_fs_neg, -1.0, s_q)
@@ -70,7 +71,7 @@ def quasi_steady_separation(cl_q, alpha, alpha_zero, slope, alpha_fs_pos, alpha_
 def _row_parameters(polar: Polar, reynolds: float):
     """alpha_z, slopes and alpha_FS of one section at one Reynolds number (R 2.15-2.18)."""
     grid = ALPHA_GRID
-    cl = lookup(polar, grid, np.full(grid.shape, reynolds))[:, 0]
+    cl = lookup(polar, grid, np.full(grid.shape, reynolds))[0]
     near = np.abs(grid) < np.radians(20.0)
     g, c = grid[near], cl[near]
     crossing = np.flatnonzero((c[:-1] <= 0) & (c[1:] > 0))
@@ -156,23 +157,25 @@ def oye_update(p: OyeParameters, s, flag, alpha, cl_q, tau, dt):
     the lift continuous through the switches: a reversal starts near alpha_z, where both curves
     give C_L = 0, and the jump to s_q lands on the Kirchhoff curve through C_Lq.
     """
-    above = alpha > p.alpha_zero
-    below = alpha < p.alpha_zero
+    d = alpha - p.alpha_zero
+    above = d > 0
     slope = np.where(above, p.slope[0], p.slope[1])
     s_q = quasi_steady_separation(cl_q, alpha, p.alpha_zero, slope, p.alpha_fs[0], p.alpha_fs[1])
     s = s_q + (s - s_q) * np.exp(-dt / tau)  # (R 2.20)
-    # (R 2.2.3) sign reversal: flag while alpha and s have opposite signs; once they agree
-    # again the flag clears, and if s got there by crossing zero it jumps to s_q.
-    agree = (above & (s > 0)) | (below & (s < 0))
-    rounded = ((flag == -1) & above & (s > 0)) | ((flag == 1) & below & (s < 0))
-    new_flag = np.where(above & (s < 0), -1, np.where(below & (s > 0), 1, flag))
-    new_flag = np.where(agree, 0, new_flag)
+    # (R 2.2.3) sign reversal: flag (= sign of s) while alpha - alpha_z and s have opposite
+    # signs; once they agree again the flag clears, and if s got there by crossing zero (the
+    # flag is then minus the new sign of s) it jumps to s_q.
+    sign_s = np.sign(s)
+    relation = np.sign(d) * sign_s
+    agree = relation > 0
+    rounded = agree & (flag == -sign_s)
+    flag = np.where(relation < 0, sign_s, np.where(agree, 0.0, flag)).astype(np.int8)
     s = np.where(rounded, s_q, s)
     inside = (alpha <= p.alpha_fs[0]) & (alpha >= p.alpha_fs[1])
     boost = (1.0 + np.sqrt(1.0 - np.abs(s))) ** 2
-    cl = np.where(inside, 0.25 * slope * (alpha - p.alpha_zero) * boost, cl_q * boost)  # (R 2.14)
-    deep = (np.abs(alpha) > 0.5 * np.pi) | (cl_q * alpha < 0) | (new_flag != 0)
-    return s, new_flag.astype(np.int8), np.where(deep, cl_q, cl)
+    cl = np.where(inside, 0.25 * slope * d, cl_q) * boost  # (R 2.14); beyond alpha_FS: C_Lq boost
+    deep = (np.abs(alpha) > 0.5 * np.pi) | (cl_q * alpha < 0) | (flag != 0)
+    return s, flag, np.where(deep, cl_q, cl)
 
 
 def none_parameters(polars, row_airfoil, reynolds_nominal):

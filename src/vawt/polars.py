@@ -85,6 +85,15 @@ class Polar:
     coefficients: np.ndarray
 
     @property
+    def flat(self) -> np.ndarray:
+        """The coefficients as (3, n_re * n_alpha), contiguous, for :func:`lookup`."""
+        cached = self.__dict__.get("_flat")
+        if cached is None:
+            cached = np.ascontiguousarray(self.coefficients.reshape(-1, 3).T)
+            object.__setattr__(self, "_flat", cached)
+        return cached
+
+    @property
     def cl(self) -> np.ndarray:
         """Lift coefficient on the grid, shape (n_re, n_alpha) [-]."""
         return self.coefficients[..., 0]
@@ -232,15 +241,22 @@ def lookup(polar: Polar, alpha, reynolds):
     Returns
     -------
     numpy.ndarray
-        (C_L, C_D, C_M) stacked on a new last axis, shape ``alpha.shape + (3,)``.
+        (C_L, C_D, C_M) stacked on a new first axis, shape ``(3,) + alpha.shape``.
     """
+    n_alpha = ALPHA_GRID.size
     fa = (np.asarray(alpha) + np.pi) * (1.0 / ALPHA_STEP)
-    ia = np.minimum(fa.astype(np.intp), ALPHA_GRID.size - 2)
-    wa = (fa - ia)[..., None]
+    ia = np.minimum(fa.astype(np.intp), n_alpha - 2)
+    wa = fa - ia
     re = polar.reynolds
-    ir = np.clip(np.searchsorted(re, reynolds) - 1, 0, re.size - 2)
-    wr = np.clip((reynolds - re[ir]) / (re[ir + 1] - re[ir]), 0.0, 1.0)[..., None]
-    c = polar.coefficients
-    lo = c[ir, ia] + wa * (c[ir, ia + 1] - c[ir, ia])
-    hi = c[ir + 1, ia] + wa * (c[ir + 1, ia + 1] - c[ir + 1, ia])
+    reynolds = np.asarray(reynolds, dtype=float)
+    # np.minimum/np.maximum rather than np.clip: the same result at a fraction of the call cost.
+    ir = np.minimum(np.maximum(np.searchsorted(re, reynolds) - 1, 0), re.size - 2)
+    re0 = re.take(ir)
+    wr = np.minimum(np.maximum((reynolds - re0) / (re.take(ir + 1) - re0), 0.0), 1.0)
+    flat = ir * n_alpha + ia
+    table = polar.flat
+    c00, c01 = table.take(flat, axis=1), table.take(flat + 1, axis=1)
+    c10, c11 = table.take(flat + n_alpha, axis=1), table.take(flat + n_alpha + 1, axis=1)
+    lo = c00 + wa * (c01 - c00)
+    hi = c10 + wa * (c11 - c10)
     return lo + wr * (hi - lo)

@@ -315,12 +315,11 @@ def _incoming(model: RotorModel, state_v, time, wind_speed, surge_position, surg
 def _coefficients(model: RotorModel, alpha, reynolds):
     """(C_L, C_D, C_M) per blade element, one look-up per airfoil."""
     if len(model.groups) == 1:
-        c = lookup(model.groups[0][0], alpha, reynolds)
-    else:
-        c = np.empty(alpha.shape + (3,))
-        for polar, rows in model.groups:
-            c[rows] = lookup(polar, alpha[rows], reynolds[rows])
-    return c[..., 0], c[..., 1], c[..., 2]
+        return lookup(model.groups[0][0], alpha, reynolds)
+    c = np.empty((3,) + alpha.shape)
+    for polar, rows in model.groups:
+        c[:, rows] = lookup(polar, alpha[rows], reynolds[rows])
+    return c
 
 
 def _blade_flow(model: RotorModel, u_surface, lo, hi, w, cos_b, sin_b, rotor_speed):
@@ -338,7 +337,7 @@ def _blade_flow(model: RotorModel, u_surface, lo, hi, w, cos_b, sin_b, rotor_spe
     return vx, vy
 
 
-def _momentum(model: RotorModel, force_surface, v0, vi):
+def quasi_steady_induction(model: RotorModel, force_surface, v0, vi):
     """Quasi-steady induction in surface coordinates with the bounds of PHYSICS 6 (P 2, R 3.1)."""
     basis = model.surface.basis
     f_s = np.einsum("ajrc,jrc->arc", basis, force_surface)
@@ -346,8 +345,10 @@ def _momentum(model: RotorModel, force_surface, v0, vi):
     vi_n = np.einsum("jrc,jrc->rc", basis[2], vi)
     denom = np.maximum(np.abs(v0_s[2] + vi_n), SMALL_VELOCITY)
     vq_s = -f_s * (model.momentum_factor / denom)  # (P 2)
-    comp = np.where(v0_s >= 0, 1.0, -1.0) * np.maximum(np.abs(v0_s), SMALL_VELOCITY)
-    vq_s = np.clip(vq_s / comp, -0.5, 0.0) * comp  # V_iq,j / V0_s,j in [-0.5, 0] (R 3.1)
+    comp = np.copysign(np.maximum(np.abs(v0_s), SMALL_VELOCITY), v0_s)
+    vq_s = (
+        np.minimum(np.maximum(vq_s / comp, -0.5), 0.0) * comp
+    )  # V_iq,j/V0_s,j in [-0.5, 0] (R 3.1)
     return np.einsum("ajrc,arc->jrc", basis, vq_s)
 
 
@@ -422,7 +423,9 @@ def step(
     )
     # Surface element j takes 1 - w of the blade just past it and w of the one before (R 3.4).
     ahead, behind = (cols - k0) % nc, (cols - k0 - 1) % nc
-    vq = _momentum(model, (1.0 - w) * force[:, :, ahead] + w * force[:, :, behind], v0, vi)
+    vq = quasi_steady_induction(
+        model, (1.0 - w) * force[:, :, ahead] + w * force[:, :, behind], v0, vi
+    )
     tau1, tau2 = dynamic_inflow.time_constants(
         model.outer_radius,
         np.sqrt(np.einsum("jrc,jrc->rc", v0, v0)),

@@ -1,0 +1,105 @@
+"""Bad turbine and airfoil files: each error names the file, the field and what is allowed."""
+
+import re
+from pathlib import Path
+
+import pytest
+
+from vawt.errors import InputError
+from vawt.paths import models_dir
+from vawt.performance_cli import parse_range
+from vawt.turbine_files import load_turbine
+
+SANDIA = models_dir() / "turbines" / "sandia17m.toml"
+AIRFOIL = models_dir() / "airfoils" / "merz_AirfoilLibrary_NACA0012.dat"
+
+
+def _variant(tmp_path: Path, edit, airfoil_text=None) -> Path:
+    text = SANDIA.read_text()
+    if airfoil_text is not None:
+        (tmp_path / "foil.dat").write_text(airfoil_text)
+        text = text.replace("../airfoils/merz_AirfoilLibrary_NACA0012.dat", "foil.dat")
+    else:
+        text = text.replace("../airfoils/", str(AIRFOIL.parent).replace("\\", "/") + "/")
+    path = tmp_path / "bad.toml"
+    path.write_text(edit(text))
+    return path
+
+
+def _expect(path, *words):
+    with pytest.raises(InputError) as err:
+        load_turbine(path)
+    message = str(err.value)
+    assert str(path.name) in message
+    for word in words:
+        assert word in message, message
+    return message
+
+
+def test_bundled_turbines_load():
+    for name in ("sandia17m", "sandia34m", "merz2012_130m"):
+        turbine = load_turbine(name)
+        assert turbine.chord.size + 1 == turbine.node_r.size
+
+
+def test_unknown_turbine_names_the_bundled_ones():
+    with pytest.raises(InputError, match="sandia17m"):
+        load_turbine("no_such_turbine")
+
+
+def test_missing_key(tmp_path):
+    _expect(_variant(tmp_path, lambda t: re.sub(r"\nblades = 2", "", t)), "blades", "missing")
+
+
+def test_unknown_key(tmp_path):
+    _expect(
+        _variant(tmp_path, lambda t: t.replace("rows = 20", "rows = 20\nrotor_speed = 3")),
+        "rotor_speed",
+        "unknown key",
+    )
+
+
+def test_negative_chord(tmp_path):
+    _expect(
+        _variant(tmp_path, lambda t: t.replace("chord = [0.533,", "chord = [-0.533,")),
+        "blade.chord",
+        "> 0",
+    )
+
+
+def test_fewer_than_two_nodes(tmp_path):
+    def one_node(t):
+        t = re.sub(r"node_r = \[[^\]]*\]", "node_r = [1.0]", t)
+        return re.sub(r"node_z = \[[^\]]*\]", "node_z = [0.0]", t)
+
+    _expect(_variant(tmp_path, one_node), "blade.node_r", "at least two nodes")
+
+
+def test_columns_not_a_multiple_of_blades(tmp_path):
+    def three_blades(t):
+        return t.replace("blades = 2", "blades = 3").replace("columns = 36", "columns = 38")
+
+    _expect(_variant(tmp_path, three_blades), "columns", "multiple of the number of blades")
+
+
+def test_airfoil_with_no_table(tmp_path):
+    _expect(
+        _variant(tmp_path, lambda t: t.replace('airfoil = ["naca0012",', 'airfoil = ["naca0015",')),
+        "blade.airfoil",
+        "naca0015",
+    )
+
+
+def test_table_not_increasing_in_alpha(tmp_path):
+    text = AIRFOIL.read_text().replace("-17.6 -0.62 0.2500  0.082", "-21.6 -0.62 0.2500  0.082", 1)
+    with pytest.raises(InputError) as err:
+        load_turbine(_variant(tmp_path, lambda t: t, airfoil_text=text))
+    assert "foil.dat" in str(err.value) and "increase" in str(err.value)
+
+
+def test_empty_wind_range():
+    with pytest.raises(InputError, match="empty"):
+        parse_range("10:4:1")
+    with pytest.raises(InputError, match="START:STOP:STEP"):
+        parse_range("4-10")
+    assert list(parse_range("4:6:1")) == [4.0, 5.0, 6.0]

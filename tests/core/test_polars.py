@@ -1,0 +1,94 @@
+"""Polar tables: reading, deep-stall extension, interpolation in alpha and Reynolds number."""
+
+import numpy as np
+import pytest
+
+from vawt.paths import models_dir
+from vawt.polar_files import read_cactus, read_merz_library
+from vawt.polars import ALPHA_GRID, build_polar, deep_stall, lookup, max_drag_coefficient
+from vawt.turbine_files import load_turbine
+
+AIRFOILS = models_dir() / "airfoils"
+
+
+@pytest.fixture(scope="module")
+def naca0012():
+    return load_turbine("sandia17m").polars["naca0012"]
+
+
+def test_lookup_reproduces_table_points():
+    tables = read_cactus(AIRFOILS / "NACA_0018.dat")
+    polar = build_polar("naca0018", "NACA_0018.dat", tables, aspect_ratio=10.0)
+    for table in (tables[0], tables[4], tables[-1]):
+        got = lookup(polar, table.alpha, np.full(table.alpha.shape, table.reynolds))
+        # NACA 0018 breakpoints are whole degrees, on the 0.1 deg grid: exact up to the
+        # rounding of the grid index (1e-12).
+        np.testing.assert_allclose(got[0], table.cl, atol=1e-9)
+        np.testing.assert_allclose(got[1], table.cd, atol=1e-9)
+
+
+def test_reynolds_interpolation_is_linear_and_clamped():
+    tables = read_cactus(AIRFOILS / "NACA_0018.dat")
+    polar = build_polar("naca0018", "NACA_0018.dat", tables, aspect_ratio=10.0)
+    a = np.radians(np.array([3.0, 8.0, 14.0]))
+    lo, hi = tables[5], tables[6]
+    re_mid = 0.25 * lo.reynolds + 0.75 * hi.reynolds
+    expect = 0.25 * np.interp(a, lo.alpha, lo.cl) + 0.75 * np.interp(a, hi.alpha, hi.cl)
+    np.testing.assert_allclose(lookup(polar, a, np.full(3, re_mid))[0], expect, atol=1e-12)
+    # Beyond the last table (the 130 m rotor reaches ~8e6, tables stop at 5e6): the last table.
+    above = lookup(polar, a, np.full(3, 8e6))[0]
+    np.testing.assert_allclose(above, np.interp(a, tables[-1].alpha, tables[-1].cl), atol=1e-12)
+    below = lookup(polar, a, np.full(3, 10.0))[0]
+    np.testing.assert_allclose(below, np.interp(a, tables[0].alpha, tables[0].cl), atol=1e-12)
+
+
+def test_extension_is_continuous_at_the_matching_point(naca0012):
+    tables, ext = read_merz_library(AIRFOILS / "merz_AirfoilLibrary_NACA0012.dat", "naca0012")
+    assert ext is not None
+    step = ALPHA_GRID[1] - ALPHA_GRID[0]
+    for table in tables:
+        for end in (0, -1):
+            a_s = table.alpha[end]
+            side = 1.0 if end == -1 else -1.0
+            got = lookup(naca0012, np.array([a_s, a_s + side * step]), np.full(2, table.reynolds))
+            # At the matching point the extension equals the table end (R 2.8-2.9 reduce to
+            # C_Ls, C_Ds there); one grid step (0.1 deg) further it moves by at most
+            # |dC/dalpha| * step, with |dC/dalpha| < 5 per rad for these formulas.
+            assert got[0, 0] == pytest.approx(table.cl[end], abs=1e-9)
+            assert got[1, 0] == pytest.approx(table.cd[end], abs=1e-9)
+            assert abs(got[0, 1] - got[0, 0]) < 5 * step
+            assert abs(got[1, 1] - got[1, 0]) < 5 * step
+
+
+def test_deep_stall_formulas_limits():
+    cd_max = max_drag_coefficient(8.0)
+    assert cd_max == pytest.approx(2 - 0.82 * (1 - np.exp(-17 / 8)))  # (R 2.7)
+    a_s = np.radians(20.0)
+    cl, cd, _ = deep_stall(np.array([a_s, np.pi / 2, np.pi]), a_s, 0.8, 0.3, cd_max, 0.1, 0.1, 0.1)
+    assert cl[0] == pytest.approx(0.8) and cd[0] == pytest.approx(0.3)
+    assert cl[1] == pytest.approx(0.0, abs=1e-12)  # flat plate normal to the flow: no lift
+    assert cd[1] == pytest.approx(cd_max)  # ... and the full drag
+    assert np.isfinite(cl).all() and np.isfinite(cd).all()
+
+
+def test_symmetric_section_gives_odd_lift(naca0012):
+    # The author's NACA 0012 lift tables are odd; with the extension the whole -180..180 deg
+    # lift curve must be odd (to round-off of the grid index, 1e-9).
+    a = ALPHA_GRID[ALPHA_GRID > 0]
+    for re in (1e5, 5e5, 2e6, 5e6):
+        pos = lookup(naca0012, a, np.full(a.shape, re))
+        neg = lookup(naca0012, -a, np.full(a.shape, re))
+        np.testing.assert_allclose(pos[0], -neg[0], atol=1e-9)
+    # Drag is even where the published drag is (Re <= 7e5; the 1.76e6 table is not: it lists
+    # C_D 0.0077 at +4 deg and 0.0066 at -4 deg, and that is kept as published).
+    pos = lookup(naca0012, a, np.full(a.shape, 5e5))
+    neg = lookup(naca0012, -a, np.full(a.shape, 5e5))
+    np.testing.assert_allclose(pos[1], neg[1], atol=1e-9)
+
+
+def test_cactus_tables_cover_the_circle():
+    for name in ("NACA_0015.dat", "NACA_0018.dat", "NACA_0021.dat", "Sandia_001850.dat"):
+        tables = read_cactus(AIRFOILS / name)
+        assert len(tables) >= 7
+        for t in tables:
+            assert t.alpha[0] <= -np.pi + 1e-9 and t.alpha[-1] >= np.pi - 1e-9
