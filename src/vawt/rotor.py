@@ -410,9 +410,16 @@ def step(
     fya = q * (cl * vx + cd * vy)  # speed^2 (C_L cos a + C_D sin a)
     ca, na = model.chord_axis, model.normal_axis
     f_local = fxa * ca + fya * na  # (3, N_r, N_c) in the blade's own frame
-    p = model.position
-    torque = (
-        p[0] * f_local[1] - p[1] * f_local[0] - model.moment_factor * speed**2 * cm * model.span_z
+    # Torque about +Z of the real blades only: (p x F)_z in the blade frame plus the pitching
+    # moment's Z part (the moment acts about the span axis z_a, -M L z_a as the author's code).
+    real = model.real
+    p, fr = model.position, f_local[:, :, real]
+    q_aero = float(
+        np.sum(
+            p[0] * fr[1]
+            - p[1] * fr[0]
+            - model.moment_factor * (speed[:, real] ** 2 * cm[:, real]) * model.span_z
+        )
     )
     force = np.stack(
         [
@@ -435,8 +442,6 @@ def step(
     v_int, v_new = dynamic_inflow.update(
         state.inflow_intermediate, vi, state.quasi_steady_induced_velocity, vq, tau1, tau2, dt
     )
-    real = model.real
-    q_aero = float(torque[:, real].sum())
     pr, pc = model.probe
     alpha_probe = (1.0 - w) * alpha[pr, ahead[pc]] + w * alpha[pr, behind[pc]]
     new_state = RotorState(time, psi0, s, flag, v_int, v_new, vq)
