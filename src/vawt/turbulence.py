@@ -1,0 +1,328 @@
+"""Turbulent inflow: a frozen turbulence box and its sampling on the moving rotor.
+
+A :class:`TurbulenceBox` holds the velocity fluctuations ``u, v, w`` [m/s] on a regular grid of
+``nx * ny * nz`` points and the mean wind speed that advects it. :func:`sample` returns the
+fluctuations at any array of ground-frame points and times by Taylor's frozen-turbulence hypothesis
+and trilinear interpolation, wrapping periodically along the wind.
+
+Orientation (the one HAWC2, FAST/InflowWind and TurbSim's time axis share)
+--------------------------------------------------------------------------
+* index ``i`` (along the wind) is the order of arrival: plane ``i`` reaches the rotor axis
+  (``x = 0``) at ``t = i dx / U``. Plane 0 arrives first, as when HAWC2 reads a Mann box or
+  InflowWind reads a TurbSim ``.bts`` file (time step ``i`` is ``t = i dt``). At ``t = 0`` plane
+  ``i`` lies at ``x = -i dx``: the stored index runs *upwind*. A point at downwind position ``x``
+  at time ``t`` sees box coordinate ``s = (U t - x) / dx``, taken modulo ``nx``, which is the
+  value that was at ``x - U t`` at ``t = 0``.
+* index ``j`` runs along ``+y`` (to the left looking downwind), from ``y0`` in steps ``dy``.
+* index ``k`` runs up, from height ``z0`` above ground in steps ``dz``.
+* ``u`` is along ``+x`` (downwind), ``v`` along ``+y``, ``w`` up.
+
+File reading and writing live in :mod:`vawt.boxfiles`; generation in :mod:`vawt.mann`.
+
+References
+----------
+G. I. Taylor, "The spectrum of turbulence", Proc. R. Soc. Lond. A 164 (1938) 476-490.
+J. Mann, "Wind field simulation", Probabilistic Engineering Mechanics 13 (1998) 269-282.
+T. J. Larsen, A. M. Hansen, "How 2 HAWC2, the user's manual", Risoe-R-1597, DTU Wind Energy
+(turbulence box input: ``begin mann``, boxes read with increasing x).
+A. S. Wise, E. E. Bachynski, "Wake meandering effects on floating wind turbines", Wind Energy 23
+(2020) 1266-1285, appendix: orientation of Mann boxes in HAWC2, FAST and other aeroelastic codes.
+B. J. Jonkman, "TurbSim User's Guide: Version 1.50", NREL/TP-500-46198 (2009), ``.bts`` format.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+#: relative tolerance, in grid cells, for points on the lateral/vertical faces of the box:
+#: coordinates computed in floating point may miss the face by a few ulps.
+_EDGE_TOLERANCE_CELLS = 1e-9
+#: |x - U t| / dx beyond which cell indices would overflow: treated as invalid input
+_X_LIMIT_CELLS = 2.0**52
+
+
+class BoxFileError(ValueError):
+    """A turbulence box file that cannot be read: truncated, of the wrong size, incomplete or
+    holding non-finite values. The message names the file and what is wrong."""
+
+
+@dataclass(frozen=True, eq=False)
+class TurbulenceBox:
+    """Velocity fluctuations on a regular grid, advected by the mean wind (frozen turbulence).
+
+    Parameters
+    ----------
+    u, v, w : numpy.ndarray
+        Fluctuations [m/s] along +x (downwind), +y (left looking downwind) and +z (up), each of
+        shape ``(nx, ny, nz)``; float32 or float64 (other types are converted to float64).
+        Index ``i`` is the order of arrival at the rotor (module docstring).
+    dx, dy, dz : float
+        Grid spacings [m] along the wind, laterally and vertically.
+    mean_wind_speed : float
+        Advection speed U [m/s] of the frozen field (the mean wind the box was made for).
+    y0 : float
+        Lateral ground-frame coordinate [m] of grid index ``(., 0, .)``.
+    z0 : float
+        Height above ground [m] of grid index ``(., ., 0)``.
+    source : str, optional
+        Name of the file the box came from, used in error messages.
+
+    Notes
+    -----
+    The components are copied once, at construction, into one read-only array of shape
+    ``(nx + 1, ny, nz, 2, 3)``: for every grid point the three components at ``k`` and at
+    ``k + 1``, with the last x-plane repeating the first (the periodic wrap). :func:`sample` then
+    fetches the eight corners of a cell with four row look-ups. This costs twice the memory of
+    the three components (50 MB for the 600 s, 1024 x 32 x 64 float32 box). ``u``, ``v`` and
+    ``w`` are read-only views into it.
+    """
+
+    u: np.ndarray
+    v: np.ndarray
+    w: np.ndarray
+    dx: float
+    dy: float
+    dz: float
+    mean_wind_speed: float
+    y0: float
+    z0: float
+    source: str = ""
+    _rows: np.ndarray = field(init=False, repr=False)
+    _consts: tuple = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        name = self.source or "<in-memory box>"
+        arrays = [np.asarray(a) for a in (self.u, self.v, self.w)]
+        shape = arrays[0].shape
+        if len(shape) != 3 or any(a.shape != shape for a in arrays):
+            raise ValueError(
+                f"{name}: u, v, w must be 3-D arrays of one shape (nx, ny, nz); got "
+                f"{[a.shape for a in arrays]}"
+            )
+        nx, ny, nz = shape
+        if nx < 1 or ny < 2 or nz < 2:
+            raise ValueError(f"{name}: need nx >= 1, ny >= 2, nz >= 2; got {shape}")
+        for key in ("dx", "dy", "dz"):
+            value = float(getattr(self, key))
+            if not (np.isfinite(value) and value > 0.0):
+                raise ValueError(f"{name}: {key} = {value} m, must be finite and > 0")
+            object.__setattr__(self, key, value)
+        for key in ("mean_wind_speed", "y0", "z0"):
+            value = float(getattr(self, key))
+            if not np.isfinite(value):
+                raise ValueError(f"{name}: {key} = {value}, must be finite")
+            object.__setattr__(self, key, value)
+        if self.mean_wind_speed < 0.0:
+            raise ValueError(f"{name}: mean_wind_speed = {self.mean_wind_speed} m/s, must be >= 0")
+        for c, a in enumerate(arrays):
+            if not np.isfinite(a).all():
+                i, j, k = np.argwhere(~np.isfinite(a))[0]
+                raise ValueError(
+                    f"{name}: component {'uvw'[c]} holds {int(np.sum(~np.isfinite(a)))} "
+                    f"non-finite values, the first at index ({i}, {j}, {k})"
+                )
+        dtype = np.result_type(*arrays)
+        if dtype not in (np.float32, np.float64):
+            dtype = np.dtype(np.float64)
+        packed = np.empty((nx + 1, ny, nz, 2, 3), dtype=dtype)
+        for c, a in enumerate(arrays):
+            packed[:nx, :, :, 0, c] = a
+        packed[nx, :, :, 0] = packed[0, :, :, 0]  # periodic wrap along the wind
+        packed[:, :, :-1, 1] = packed[:, :, 1:, 0]  # the point above, k + 1
+        packed[:, :, -1, 1] = packed[:, :, -1, 0]  # never weighted: the top cell is nz - 2
+        packed.flags.writeable = False
+        object.__setattr__(self, "_rows", packed.reshape(-1, 6))
+        for c, key in enumerate("uvw"):
+            object.__setattr__(self, key, packed[:nx, :, :, 0, c])
+        # sample(): index coordinate f = p * scale + offset for p = (x - U t, y, z)
+        scale = np.array([[-1.0 / self.dx], [1.0 / self.dy], [1.0 / self.dz]])
+        offset = np.array([[0.0], [-self.y0 / self.dy], [-self.z0 / self.dz]])
+        lower = np.array([[-np.inf], [0.0], [0.0]])
+        upper = np.array([[np.inf], [ny - 2.0], [nz - 2.0]])
+        corners = np.array([[di * ny * nz + dj * nz] for di in (0, 1) for dj in (0, 1)])
+        strides = np.array([ny * nz, nz, 1], dtype=np.intp)
+        object.__setattr__(self, "_consts", (scale, offset, lower, upper, corners, strides))
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        """Grid size ``(nx, ny, nz)``."""
+        return self.u.shape
+
+    @property
+    def length(self) -> float:
+        """Periodic length of the box along the wind, ``nx * dx`` [m]."""
+        return self.shape[0] * self.dx
+
+    @property
+    def period(self) -> float:
+        """Time [s] after which the frozen field repeats at a fixed point, ``length / U``."""
+        return self.length / self.mean_wind_speed if self.mean_wind_speed > 0 else np.inf
+
+    @property
+    def y_range(self) -> tuple[float, float]:
+        """Lateral extent ``(y0, y0 + (ny - 1) dy)`` [m] of the grid."""
+        return self.y0, self.y0 + (self.shape[1] - 1) * self.dy
+
+    @property
+    def z_range(self) -> tuple[float, float]:
+        """Height range ``(z0, z0 + (nz - 1) dz)`` [m] of the grid."""
+        return self.z0, self.z0 + (self.shape[2] - 1) * self.dz
+
+
+def uniform_box(nx, ny, nz, dx, dy, dz, mean_wind_speed, y0, z0) -> TurbulenceBox:
+    """Build a box of zero fluctuations: sampling it anywhere inside returns exactly zero.
+
+    Parameters
+    ----------
+    nx, ny, nz : int
+        Grid size (``ny, nz >= 2``).
+    dx, dy, dz : float
+        Grid spacings [m].
+    mean_wind_speed : float
+        Advection speed [m/s].
+    y0, z0 : float
+        Lateral coordinate and height [m] of grid index ``(., 0, 0)``.
+
+    Returns
+    -------
+    TurbulenceBox
+        All-zero float32 components, ``source = "uniform_box"``.
+    """
+    zeros = np.zeros((int(nx), int(ny), int(nz)), dtype=np.float32)
+    return TurbulenceBox(zeros, zeros, zeros, dx, dy, dz, mean_wind_speed, y0, z0, "uniform_box")
+
+
+def load_box(path) -> TurbulenceBox:
+    """Read a turbulence box: a HAWC2 ``box.json`` (or a folder holding one) or a TurbSim ``.bts``.
+
+    Thin delegate to :func:`vawt.boxfiles.load_box`, which holds all the file handling.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        ``box.json``, a folder containing ``box.json``, or a TurbSim full-field ``.bts`` file.
+
+    Returns
+    -------
+    TurbulenceBox
+
+    Raises
+    ------
+    BoxFileError
+        If the file is missing, truncated, of the wrong size, incomplete or holds NaN.
+    """
+    from vawt.boxfiles import load_box as _load
+
+    return _load(Path(path))
+
+
+def _outside(box: TurbulenceBox, p: np.ndarray) -> ValueError:
+    """The error for points beside, above or below the box, or non-finite coordinates."""
+    name = box.source or "<in-memory box>"
+    parts = []
+    labels = ("downwind position x - U t", "lateral position y", "height z")
+    ranges = (None, box.y_range, box.z_range)
+    for label, row, limits in zip(labels, p, ranges, strict=True):
+        bad = ~np.isfinite(row)
+        if bad.any():
+            parts.append(f"{int(bad.sum())} non-finite values of {label}")
+            continue
+        if limits is None:
+            if np.abs(row).max() >= _X_LIMIT_CELLS * box.dx:
+                parts.append(f"{label} up to {np.abs(row).max():.6g} m is out of any range")
+            continue
+        lo, hi = limits
+        tol = _EDGE_TOLERANCE_CELLS * (box.dy if label.startswith("lateral") else box.dz)
+        if row.min() < lo - tol or row.max() > hi + tol:
+            parts.append(
+                f"{label} from {row.min():.6g} to {row.max():.6g} m is outside the box's "
+                f"{lo:.6g} to {hi:.6g} m"
+            )
+    return ValueError(f"turbulence box {name}: " + "; ".join(parts) + " (no extrapolation)")
+
+
+def sample(box: TurbulenceBox, x, y, z, time):
+    """Velocity fluctuations at ground-frame points, by frozen-turbulence advection.
+
+    A point at downwind position ``x`` at time ``t`` sees what was at ``x - U t`` at ``t = 0``;
+    in box index coordinates ``s = (U t - x) / dx`` taken modulo ``nx`` (plane 0 reaches
+    ``x = 0`` at ``t = 0``; see the module docstring). Trilinear interpolation between the eight
+    surrounding grid points, periodic along the wind, bounded laterally and vertically. Arithmetic
+    is in the box's precision (float32 for generated boxes); grid values are returned exactly at
+    grid points.
+
+    Parameters
+    ----------
+    box : TurbulenceBox
+        The field.
+    x : array_like
+        Downwind position [m] relative to the rotor axis at rest (rotor-frame x plus
+        ``surge_position``).
+    y : array_like
+        Lateral position [m], +y to the left looking downwind (the box's ``y0`` frame).
+    z : array_like
+        Height above ground [m].
+    time : array_like
+        Time [s]. ``x, y, z, time`` broadcast against each other.
+
+    Returns
+    -------
+    u, v, w : numpy.ndarray
+        Fluctuations [m/s] (float64) of the broadcast shape.
+
+    Raises
+    ------
+    ValueError
+        If any point lies beside (y), above or below (z) the grid, or any coordinate is not
+        finite; the message names the box's file and the offending range.
+
+    References
+    ----------
+    G. I. Taylor (1938); HAWC2 user's manual (Mann box advected with the mean wind, read with
+    increasing x).
+    """
+    nx, ny, nz = box.shape
+    scale, offset, lower, upper, corners, strides = box._consts
+    xa = np.asarray(x, dtype=np.float64) - np.multiply(box.mean_wind_speed, time)
+    ya = np.asarray(y, dtype=np.float64)
+    za = np.asarray(z, dtype=np.float64)
+    if not (xa.shape == ya.shape == za.shape):
+        xa, ya, za = np.broadcast_arrays(xa, ya, za)
+    shape = xa.shape
+    p = np.array((xa, ya, za)).reshape(3, -1)
+    n = p.shape[1]
+    if n == 0:
+        return tuple(np.zeros(shape) for _ in range(3))
+    f = p * scale + offset  # index coordinates (s, j, k)        (frozen turbulence, Taylor)
+    lo, hi = f.min(axis=1).tolist(), f.max(axis=1).tolist()
+    tol = _EDGE_TOLERANCE_CELLS
+    if not (
+        -_X_LIMIT_CELLS < lo[0] and hi[0] < _X_LIMIT_CELLS
+        and lo[1] >= -tol and hi[1] <= ny - 1 + tol
+        and lo[2] >= -tol and hi[2] <= nz - 1 + tol
+    ):
+        raise _outside(box, p)
+    cell = np.floor(f)
+    if hi[1] >= ny - 1 or hi[2] >= nz - 1:
+        cell = np.minimum(cell, upper)  # the top faces belong to the last cells
+    if lo[1] < 0.0 or lo[2] < 0.0:
+        cell = np.maximum(cell, lower)  # within rounding below the bottom faces
+    frac = (f - cell).astype(box._rows.dtype)
+    ijk = cell.astype(np.intp)
+    ijk[0] %= nx  # periodic along the wind
+    base = strides @ ijk  # flat index of corner (0, 0, 0): i ny nz + j nz + k
+    # rows (di, dj) of the 8 corners, each holding (dk, component): -> (di, dj, dk, comp, point)
+    values = np.take(box._rows, base + corners, axis=0)
+    values = np.ascontiguousarray(values.transpose(0, 2, 1)).reshape(2, 2, 2, 3, n)
+    rest = 1.0 - frac  # weights (1 - f, f): exact grid values at f = 0 and at f = 1
+    v = values[:, :, 0] * rest[2]  # trilinear interpolation, one axis at a time: z, y, x
+    v += values[:, :, 1] * frac[2]
+    w = v[:, 0] * rest[1]
+    w += v[:, 1] * frac[1]
+    v = w[0] * rest[0]
+    v += w[1] * frac[0]
+    uvw = v.astype(np.float64).reshape((3,) + shape)
+    return uvw[0], uvw[1], uvw[2]

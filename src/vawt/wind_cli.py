@@ -1,0 +1,161 @@
+"""``vawt wind``: turbulent wind fields.
+
+``vawt wind generate --mean 8 --ti 0.2 --length-scale 36.5 --gamma 0 --seed 1 --duration 600
+--out DIR`` sizes a Mann box for the rotor, prints the grid and the memory it needs, generates it
+with hipersim, scales it to the turbulence intensity and writes it as a HAWC2 box (``u.bin``,
+``v.bin``, ``w.bin``, ``box.json``). ``vawt wind info PATH`` describes a box (``box.json``, its
+folder or a TurbSim ``.bts``).
+
+The only module of the turbulence code that prints.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+import numpy as np
+
+#: rotor sizes by name: (width [m], height [m]) of the swept area, for sizing the box
+ROTOR_SIZES = {
+    "merz2012_130m": (130.0, 159.0),  # Merz (2012) 130 m Darrieus: 130 m wide, about 159 m tall
+}
+DEFAULT_CENTER_HEIGHT = 100.0  # [m] rotor centre above the ground (mean sea level)
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="vawt wind", description="turbulent wind fields")
+    sub = parser.add_subparsers(dest="command", required=True)
+    gen = sub.add_parser(
+        "generate", help="generate a Mann box with hipersim and write it as a HAWC2 box",
+        description="Generate a Mann (1998) turbulence box with hipersim, sized for the rotor, "
+                    "the duration and the mean wind, and write u.bin, v.bin, w.bin, box.json.",
+    )
+    gen.add_argument("--out", required=True, help="output folder")
+    gen.add_argument("--mean", type=float, default=8.0, help="mean wind speed U [m/s] (8)")
+    gen.add_argument("--ti", type=float, default=0.2, help="turbulence intensity std(u)/U (0.2)")
+    gen.add_argument("--length-scale", type=float, default=36.5, help="Mann L [m] (36.5)")
+    gen.add_argument("--gamma", type=float, default=0.0,
+                     help="Mann shear distortion Gamma (0 = isotropic von Karman; IEC 3.9)")
+    gen.add_argument("--seed", type=int, default=1, help="random seed (1)")
+    gen.add_argument("--duration", type=float, default=600.0, help="simulated time T [s] (600)")
+    gen.add_argument("--rotor", default="merz2012_130m", choices=sorted(ROTOR_SIZES),
+                     help="rotor whose size sets the lateral/vertical extent")
+    gen.add_argument("--width", type=float, help="rotor width [m] (overrides --rotor)")
+    gen.add_argument("--height", type=float, help="rotor height [m] (overrides --rotor)")
+    gen.add_argument("--center-height", type=float, default=DEFAULT_CENTER_HEIGHT,
+                     help=f"rotor centre height [m] ({DEFAULT_CENTER_HEIGHT:g})")
+    gen.add_argument("--margin", type=float, default=5.0,
+                     help="clearance beside/above/below the rotor [m] (5)")
+    gen.add_argument("--dx", type=float, help="spacing along the wind [m] (auto: 3-6 m)")
+    gen.add_argument("--dy", type=float, help="lateral spacing [m] (auto: 4-5 m)")
+    gen.add_argument("--dz", type=float, help="vertical spacing [m] (auto: 4-5 m)")
+    gen.add_argument("--high-frequency-compensation", type=int, default=1, choices=(0, 1, 2),
+                     help="hipersim HighFreqComp (1)")
+    gen.add_argument("--ti-scaling", default="spectrum", choices=("spectrum", "box"),
+                     help="'spectrum': alphaepsilon from the Mann spectrum (default); "
+                          "'box': std(u) over the box exactly TI*U")
+    info = sub.add_parser("info", help="describe a box (box.json, its folder, or a .bts)")
+    info.add_argument("path")
+    return parser
+
+
+def _describe_grid(grid) -> str:
+    return (
+        f"grid nx x ny x nz = {grid.nx} x {grid.ny} x {grid.nz} "
+        f"({grid.nx * grid.ny * grid.nz / 1e6:.2f} M points), "
+        f"dx, dy, dz = {grid.dx:.4g}, {grid.dy:.4g}, {grid.dz:.4g} m\n"
+        f"  along the wind {grid.length:.1f} m (periodic), "
+        f"y {grid.y0:.2f} .. {grid.y0 + grid.width:.2f} m, "
+        f"z {grid.z0:.2f} .. {grid.z0 + grid.height:.2f} m"
+    )
+
+
+def _generate(args) -> int:
+    from vawt.boxfiles import write_hawc2_box
+    from vawt.mann import generate_mann_box, generation_memory_bytes, size_box_for_rotor
+
+    width, height = ROTOR_SIZES[args.rotor]
+    width = args.width if args.width is not None else width
+    height = args.height if args.height is not None else height
+    try:
+        grid = size_box_for_rotor(width, height, args.center_height, args.mean, args.duration,
+                                  dx=args.dx, dy=args.dy, dz=args.dz, margin=args.margin)
+    except ValueError as err:
+        print(f"vawt wind generate: {err}", file=sys.stderr)
+        return 2
+    print(f"rotor {width:g} m wide, {height:g} m tall, centre at {args.center_height:g} m; "
+          f"U = {args.mean:g} m/s for {args.duration:g} s")
+    print(_describe_grid(grid))
+    memory = generation_memory_bytes(grid)
+    print(f"memory needed: about {memory / 2**20:.0f} MiB (+ about 100 MiB for Python)")
+    sys.stdout.flush()
+    start = time.perf_counter()
+
+    def progress(stage: str) -> None:
+        print(f"[{time.perf_counter() - start:7.1f} s] {stage}", flush=True)
+
+    try:
+        made = generate_mann_box(
+            grid, args.mean, args.ti, length_scale=args.length_scale, gamma=args.gamma,
+            seed=args.seed, duration=args.duration,
+            high_frequency_compensation=args.high_frequency_compensation,
+            ti_scaling=args.ti_scaling, progress=progress,
+        )
+    except ValueError as err:
+        print(f"vawt wind generate: {err}", file=sys.stderr)
+        return 2
+    progress(f"writing {args.out}")
+    path = write_hawc2_box(args.out, made.box, made.metadata)
+    meta = made.metadata
+    progress(f"done: {path}")
+    print(f"alphaepsilon = {meta['alphaepsilon']:.4f} m^(4/3)/s^2, "
+          f"TI requested {meta['turbulence_intensity']:.4f}, "
+          f"over the box {meta['turbulence_intensity_box']:.4f}")
+    return 0
+
+
+def _info(args) -> int:
+    from vawt.turbulence import BoxFileError, load_box
+
+    try:
+        box = load_box(args.path)
+    except BoxFileError as err:
+        print(f"vawt wind info: {err}", file=sys.stderr)
+        return 2
+    nx, ny, nz = box.shape
+    (ylo, yhi), (zlo, zhi) = box.y_range, box.z_range
+    print(f"{box.source}")
+    print(f"grid {nx} x {ny} x {nz}, dx, dy, dz = {box.dx:.4g}, {box.dy:.4g}, {box.dz:.4g} m; "
+          f"y {ylo:.2f} .. {yhi:.2f} m, z {zlo:.2f} .. {zhi:.2f} m")
+    print(f"mean wind {box.mean_wind_speed:g} m/s, length {box.length:.1f} m, "
+          f"repeats after {box.period:.1f} s")
+    for name in "uvw":
+        values = getattr(box, name)
+        std = float(np.std(values, dtype=np.float64))
+        ti = std / box.mean_wind_speed if box.mean_wind_speed > 0 else float("nan")
+        print(f"  {name}: mean {float(np.mean(values, dtype=np.float64)):+.4f} m/s, "
+              f"std {std:.4f} m/s (std/U = {ti:.4f})")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``vawt wind`` (``argv`` excludes ``wind``).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Sub-command and options; default ``sys.argv[2:]``.
+
+    Returns
+    -------
+    int
+        Exit status: 0 on success, 2 on bad input.
+    """
+    args = _parser().parse_args(sys.argv[2:] if argv is None else argv)
+    return {"generate": _generate, "info": _info}[args.command](args)
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
