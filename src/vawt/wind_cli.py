@@ -17,11 +17,14 @@ import time
 
 import numpy as np
 
-#: rotor sizes by name: (width [m], height [m]) of the swept area, for sizing the box
-ROTOR_SIZES = {
-    "merz2012_130m": (130.0, 159.0),  # Merz (2012) 130 m Darrieus: 130 m wide, about 159 m tall
-}
-DEFAULT_CENTER_HEIGHT = 100.0  # [m] rotor centre above the ground (mean sea level)
+
+def rotor_size(name_or_path):
+    """(width, height, rotor centre height) [m] of a turbine file's swept surface."""
+    from vawt.turbine_files import load_turbine
+
+    turbine = load_turbine(name_or_path)
+    height = float(turbine.node_z.max() - turbine.node_z.min())
+    return 2.0 * turbine.outer_radius, height, turbine.rotor_center_height
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -40,12 +43,13 @@ def _parser() -> argparse.ArgumentParser:
                      help="Mann shear distortion Gamma (0 = isotropic von Karman; IEC 3.9)")
     gen.add_argument("--seed", type=int, default=1, help="random seed (1)")
     gen.add_argument("--duration", type=float, default=600.0, help="simulated time T [s] (600)")
-    gen.add_argument("--rotor", default="merz2012_130m", choices=sorted(ROTOR_SIZES),
-                     help="rotor whose size sets the lateral/vertical extent")
+    gen.add_argument("--rotor", default="merz2012_130m",
+                     help="turbine (bundled name or file) whose size and centre height set the "
+                          "lateral/vertical extent (merz2012_130m)")
     gen.add_argument("--width", type=float, help="rotor width [m] (overrides --rotor)")
     gen.add_argument("--height", type=float, help="rotor height [m] (overrides --rotor)")
-    gen.add_argument("--center-height", type=float, default=DEFAULT_CENTER_HEIGHT,
-                     help=f"rotor centre height [m] ({DEFAULT_CENTER_HEIGHT:g})")
+    gen.add_argument("--center-height", type=float,
+                     help="rotor centre height [m] (default: the turbine file's)")
     gen.add_argument("--margin", type=float, default=5.0,
                      help="clearance beside/above/below the rotor [m] (5)")
     gen.add_argument("--dx", type=float, help="spacing along the wind [m] (auto: 3-6 m)")
@@ -76,9 +80,15 @@ def _generate(args) -> int:
     from vawt.boxfiles import write_hawc2_box
     from vawt.mann import generate_mann_box, generation_memory_bytes, size_box_for_rotor
 
-    width, height = ROTOR_SIZES[args.rotor]
+    try:
+        width, height, center = rotor_size(args.rotor)
+    except ValueError as exc:
+        print(f"vawt wind generate: {exc}", file=sys.stderr)
+        return 2
     width = args.width if args.width is not None else width
     height = args.height if args.height is not None else height
+    if args.center_height is None:
+        args.center_height = center
     try:
         grid = size_box_for_rotor(width, height, args.center_height, args.mean, args.duration,
                                   dx=args.dx, dy=args.dy, dz=args.dz, margin=args.margin)

@@ -37,7 +37,8 @@ def test_overrides_and_rotor_default(tmp_path, capsys):
             "--out", str(tmp_path)]
     assert wind_cli.main(args) == 0
     text = capsys.readouterr().out
-    assert "rotor 130 m wide, 159 m tall, centre at 100 m" in text  # merz2012_130m by default
+    # merz2012_130m by default: its file's width 2 R, height and rotor-centre height
+    assert "rotor 129.994 m wide, 159.269 m tall, centre at 99.63 m" in text
     meta = json.loads((tmp_path / "box.json").read_text())
     assert (meta["nx"], meta["ny"], meta["nz"]) == (16, 8, 4)  # 32/2; 1+140/40 -> 8; 1+169/60
     assert (meta["dx"], meta["dy"], meta["dz"]) == (2.0, 40.0, 60.0)
@@ -56,5 +57,5 @@ def test_bad_input_exit_status(tmp_path, capsys):
     assert "duration" in capsys.readouterr().err
     assert wind_cli.main(["info", str(tmp_path / "missing.bts")]) == 2
     assert "missing.bts" in capsys.readouterr().err
-    with pytest.raises(SystemExit):
-        wind_cli.main(["generate", "--rotor", "unknown", "--out", str(tmp_path)])
+    assert wind_cli.main(["generate", "--rotor", "unknown", "--out", str(tmp_path)]) == 2
+    assert "unknown turbine" in capsys.readouterr().err
