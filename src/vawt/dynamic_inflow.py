@@ -106,3 +106,44 @@ def transfer_function(frequency, tau1, tau2):
     """
     jw = 2j * np.pi * np.asarray(frequency)
     return (1 + 0.6 * jw * tau1) / ((1 + jw * tau1) * (1 + jw * tau2))
+
+
+def frequency_response(frequency, tau1, tau2, steps_per_period=40, periods=None):
+    """Simulated v / v_q of :func:`update` for v_q = sin(2 pi f t) (paper Figure 2, simulated).
+
+    The filter is stepped with ``steps_per_period`` steps per period from rest until the
+    transient (several tau1) has died out; the last four periods are fitted by least squares
+    with a sin + b cos.
+
+    Parameters
+    ----------
+    frequency : float
+        Frequency [Hz] (> 0).
+    tau1, tau2 : float
+        Time constants [s].
+    steps_per_period : int
+        Steps per period; the piecewise-linear input then differs from the sine by
+        O((2 pi / steps_per_period)^2).
+    periods : int, optional
+        Periods simulated; default enough for 8 tau1 plus six periods, at least 12.
+
+    Returns
+    -------
+    complex
+        a + i b, which equals H(i w) for an exact filter (v = Re(H) sin + Im(H) cos).
+    """
+    dt = 1.0 / (frequency * steps_per_period)
+    if periods is None:
+        periods = int(max(12, 8 * tau1 * frequency + 6))
+    n = steps_per_period * periods
+    t = dt * np.arange(n + 1)
+    vq = np.sin(2 * np.pi * frequency * t)
+    v_int, v = np.array(0.0), np.array(0.0)
+    out = np.zeros(n + 1)
+    for k in range(n):
+        v_int, v = update(v_int, v, vq[k], vq[k + 1], tau1, tau2, dt)
+        out[k + 1] = v
+    tail = slice(n + 1 - 4 * steps_per_period, n + 1)
+    w = 2 * np.pi * frequency * t[tail]
+    (a, b), *_ = np.linalg.lstsq(np.column_stack([np.sin(w), np.cos(w)]), out[tail], rcond=None)
+    return complex(a, b)

@@ -3,7 +3,13 @@
 import numpy as np
 import pytest
 
-from vawt.dynamic_inflow import TAU2_RATIO, time_constants, transfer_function, update
+from vawt.dynamic_inflow import (
+    TAU2_RATIO,
+    frequency_response,
+    time_constants,
+    transfer_function,
+    update,
+)
 
 
 def test_paper_worked_example():
@@ -24,28 +30,6 @@ def test_time_constant_scale_and_floor():
     assert t1z == pytest.approx(1.1 / (1 - 0.65) * 50.0 / 0.1, rel=1e-12)
 
 
-def _simulate_sine(freq, tau1, tau2, dt, periods=12):
-    """Drive the filter with v_q = sin(2 pi f t); return amplitude and phase of the last periods."""
-    n_per = int(round(1.0 / (freq * dt)))
-    dt = 1.0 / (freq * n_per)  # whole steps per period
-    n = n_per * periods
-    t = dt * np.arange(n + 1)
-    vq = np.sin(2 * np.pi * freq * t)
-    v_int, v = np.array(0.0), np.array(0.0)
-    out = np.empty(n + 1)
-    out[0] = 0.0
-    for k in range(n):
-        v_int, v = update(v_int, v, vq[k], vq[k + 1], tau1, tau2, dt)
-        out[k + 1] = v
-    tail = slice(n + 1 - 4 * n_per, n + 1)
-    # Least-squares fit of a sin + b cos over four whole periods after the transient.
-    basis = np.column_stack(
-        [np.sin(2 * np.pi * freq * t[tail]), np.cos(2 * np.pi * freq * t[tail])]
-    )
-    (a, b), *_ = np.linalg.lstsq(basis, out[tail], rcond=None)
-    return complex(a, b)  # v = Re{H e^{i w t}} / i-convention: a + i b for sin input
-
-
 @pytest.mark.parametrize("freq", [0.001, 0.003, 0.01, 0.03, 0.1, 0.3, 1.0])
 def test_transfer_function_matches_closed_form(freq):
     # PHYSICS 7 / paper Figure 2 example: tau1 = 9.3 s, tau2 = 0.263 tau1.
@@ -53,9 +37,7 @@ def test_transfer_function_matches_closed_form(freq):
     tau2 = TAU2_RATIO * tau1
     # 40 steps per period: the closed form is exact for an input linear over the step, so the
     # only error is the piecewise-linear representation of the sine, O((w dt)^2) ~ 2.5e-3.
-    dt = 1.0 / (40 * freq)
-    periods = int(max(12, 8 * tau1 * freq + 6))  # let the transient (several tau1) die out
-    response = _simulate_sine(freq, tau1, tau2, dt, periods)
+    response = frequency_response(freq, tau1, tau2, steps_per_period=40)
     h = transfer_function(freq, tau1, tau2)
     # For v_q = sin(w t), v = |H| sin(w t + phi) = Re(H) sin + Im(H) cos.
     expected = complex(h.real, h.imag)
