@@ -464,3 +464,41 @@ def step(
 def with_time(state: RotorState, time: float) -> RotorState:
     """The same state at another time label (e.g. after a settling run)."""
     return replace(state, time=float(time))
+
+
+def settled_state(model: RotorModel, wind_speed, rotor_speed, revolutions=3.0, azimuth=0.0,
+                  time=0.0, steps_per_revolution=None):
+    """A state near the periodic equilibrium at constant inputs, to start a run from.
+
+    The rotor is run at constant ``wind_speed`` and ``rotor_speed`` (no platform motion) for
+    ``revolutions`` revolutions with the quasi-steady inflow scale (time constants x 0.05, so
+    the induction settles within the first revolution), then the step count is forgotten: the
+    returned state carries ``azimuth`` and ``time`` as given. This replaces the start from zero
+    induction, whose load spike (several times the mean thrust) would otherwise kick the
+    drivetrain and the platform.
+
+    Parameters
+    ----------
+    model : RotorModel
+    wind_speed, rotor_speed : float
+        Inputs held during settling [m/s], [rad/s].
+    revolutions : float
+        Revolutions to run (0: plain :func:`initial_state`).
+    azimuth, time : float
+        Azimuth [rad] and time [s] of the returned state.
+    steps_per_revolution : int, optional
+        Default: 5 steps per column.
+
+    Returns
+    -------
+    RotorState
+    """
+    state = initial_state(model, azimuth=azimuth - 2 * np.pi * revolutions, time=0.0)
+    if revolutions <= 0 or rotor_speed == 0:
+        return initial_state(model, azimuth=azimuth, time=time)
+    n_rev = steps_per_revolution or 5 * model.columns
+    dt = 2 * np.pi / (abs(rotor_speed) * n_rev)
+    fast = replace(model, inflow_time_scale=0.05)
+    for _ in range(int(round(revolutions * n_rev))):
+        state, _ = step(fast, state, dt, wind_speed, rotor_speed)
+    return replace(state, time=float(time), azimuth=float(azimuth))

@@ -134,3 +134,22 @@ def test_real_blades_carry_the_loads(sandia):
         state, out = step(model, state, 0.01, 8.0, OMEGA)
     assert list(model.real) == [0, 18]
     assert out.thrust == pytest.approx(out.blade_force[0][:, [0, 18]].sum(), rel=1e-12)
+
+
+def test_settled_state_starts_without_the_induction_transient(sandia):
+    from vawt.rotor import settled_state
+
+    model = build_rotor(sandia, nominal_wind_speed=7.0, nominal_rotor_speed=OMEGA)
+    reference = settle(model, 7.0, OMEGA, 0.01)  # revolution means once settled
+    state = settled_state(model, 7.0, OMEGA, azimuth=0.0, time=5.0)
+    assert state.time == 5.0 and state.azimuth == 0.0
+    n = int(round(2 * np.pi / OMEGA / 0.01))
+    dt = 2 * np.pi / OMEGA / n
+    torque = []
+    for _ in range(n):  # the very first revolution after the settled start
+        state, out = step(model, state, dt, 7.0, OMEGA)
+        torque.append(out.aero_torque)
+    # Settled with the quasi-steady scale, continued with the dynamic one: in uniform flow the
+    # periodic state hardly depends on the scale (0.05 % measured); a start from zero
+    # induction is 30 % off in its first revolution.
+    assert np.mean(torque) == pytest.approx(reference.aero_torque, rel=0.01)
