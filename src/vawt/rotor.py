@@ -369,7 +369,7 @@ def step(
     state : RotorState
         State at time t.
     dt : float
-        Step [s] (> 0).
+        Step [s] (>= 0; 0 gives the outputs at the current time without advancing the inflow).
     wind_speed : float
         Mean wind speed [m/s] over the step.
     rotor_speed : float
@@ -439,9 +439,12 @@ def step(
         np.sqrt(np.einsum("jrc,jrc->rc", vq, vq)),
         model.inflow_time_scale,
     )
-    v_int, v_new = dynamic_inflow.update(
-        state.inflow_intermediate, vi, state.quasi_steady_induced_velocity, vq, tau1, tau2, dt
-    )
+    if dt > 0:
+        v_int, v_new = dynamic_inflow.update(
+            state.inflow_intermediate, vi, state.quasi_steady_induced_velocity, vq, tau1, tau2, dt
+        )
+    else:  # dt = 0: the outputs at the current time (e.g. FMU initialisation), no time passes
+        v_int, v_new = state.inflow_intermediate, vi
     pr, pc = model.probe
     alpha_probe = (1.0 - w) * alpha[pr, ahead[pc]] + w * alpha[pr, behind[pc]]
     new_state = RotorState(time, psi0, s, flag, v_int, v_new, vq)
@@ -470,7 +473,7 @@ def settled_state(model: RotorModel, wind_speed, rotor_speed, revolutions=3.0, a
                   time=0.0, steps_per_revolution=None):
     """A state near the periodic equilibrium at constant inputs, to start a run from.
 
-    The rotor is run at constant ``wind_speed`` and ``rotor_speed`` (no platform motion) for
+    The rotor is run in uniform ``wind_speed`` at constant ``rotor_speed`` (no platform motion) for
     ``revolutions`` revolutions with the quasi-steady inflow scale (time constants x 0.05, so
     the induction settles within the first revolution), then the step count is forgotten: the
     returned state carries ``azimuth`` and ``time`` as given. This replaces the start from zero
@@ -498,7 +501,7 @@ def settled_state(model: RotorModel, wind_speed, rotor_speed, revolutions=3.0, a
         return initial_state(model, azimuth=azimuth, time=time)
     n_rev = steps_per_revolution or 5 * model.columns
     dt = 2 * np.pi / (abs(rotor_speed) * n_rev)
-    fast = replace(model, inflow_time_scale=0.05)
+    fast = replace(model, inflow_time_scale=0.05, field=None)  # uniform wind while settling
     for _ in range(int(round(revolutions * n_rev))):
         state, _ = step(fast, state, dt, wind_speed, rotor_speed)
     return replace(state, time=float(time), azimuth=float(azimuth))

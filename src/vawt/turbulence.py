@@ -214,9 +214,7 @@ def load_box(path) -> TurbulenceBox:
     BoxFileError
         If the file is missing, truncated, of the wrong size, incomplete or holds NaN.
     """
-    from vawt.boxfiles import load_box as _load
-
-    return _load(Path(path))
+    return _boxfiles.load_box(Path(path))
 
 
 def _outside(box: TurbulenceBox, p: np.ndarray) -> ValueError:
@@ -326,3 +324,8 @@ def sample(box: TurbulenceBox, x, y, z, time):
     v += w[1] * frac[0]
     uvw = v.astype(np.float64).reshape((3,) + shape)
     return uvw[0], uvw[1], uvw[2]
+
+
+# At the end: vawt.boxfiles imports this module for TurbulenceBox (a cycle resolved at call time,
+# through the module object, so that an FMU's private copy of vawt uses its own boxfiles).
+from vawt import boxfiles as _boxfiles  # noqa: E402

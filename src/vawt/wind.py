@@ -7,6 +7,8 @@ time-varying ``wind_speed`` is added to the X component.
 
 import numpy as np
 
+from vawt.turbulence import sample
+
 
 def incoming_velocity(field, points, time, wind_speed, surge_position, center_height):
     """Incoming wind velocity at points of the rotor frame.
@@ -36,7 +38,5 @@ def incoming_velocity(field, points, time, wind_speed, surge_position, center_he
         out = np.zeros(points.shape)
         out[0] = wind_speed
         return out
-    from vawt.turbulence import sample
-
     u, v, w = sample(field, points[0] + surge_position, points[1], points[2] + center_height, time)
     return np.stack([wind_speed + u, v, w])

@@ -153,3 +153,15 @@ def test_settled_state_starts_without_the_induction_transient(sandia):
     # periodic state hardly depends on the scale (0.05 % measured); a start from zero
     # induction is 30 % off in its first revolution.
     assert np.mean(torque) == pytest.approx(reference.aero_torque, rel=0.01)
+
+
+def test_zero_step_gives_outputs_without_advancing(sandia):
+    model = build_rotor(sandia)
+    state = initial_state(model)
+    for _ in range(30):
+        state, _ = step(model, state, 0.01, 8.0, OMEGA)
+    same, out = step(model, state, 0.0, 8.0, OMEGA)
+    assert same.time == state.time and same.azimuth == state.azimuth
+    np.testing.assert_array_equal(same.induced_velocity, state.induced_velocity)
+    np.testing.assert_array_equal(same.separation, state.separation)  # exp(-0/tau) = 1
+    assert np.isfinite([out.thrust, out.aero_torque]).all()

@@ -1,0 +1,205 @@
+"""Cost of the FMU path: VawtRotor through fmpy, libcosim and Ecos against the in-process core.
+
+1. The same rotor (``--turbine``, default merz2012_130m, at 20 x 36) for N steps of 0.1 s at
+   8 m/s and 0.7 rad/s with a surging platform: ``vawt.rotor.step`` in this process, and
+   ``VawtRotor.fmu`` through fmpy (setReal of the four inputs, doStep, getReal of the seven
+   outputs per step, preallocated buffers). Prints both wall times, their ratio and the overhead
+   per step (goal: the FMU path less than 10 % slower).
+2. The per-step cost of the same FMU through libcosim (libcosimpy) and Ecos (ecospy), inputs set
+   once, outputs read every step.
+3. The interface cost alone: SoftStallGenerator (a few microseconds of physics) per
+   set + doStep + get through fmpy.
+
+Prints figures only. Run: ``python benchmarks/bench_fmu.py [--steps N] [--fmu-dir DIR]``;
+without ``--fmu-dir`` the FMUs are built into a temporary folder first.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import tempfile
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave, fmi2Real, fmi2ValueReference
+
+from vawt import rotor
+from vawt.turbine_files import load_turbine
+
+INPUTS = ("wind_speed", "rotor_speed", "surge_position", "surge_velocity")
+OUTPUTS = ("thrust", "side_force", "aero_torque", "aero_power", "azimuth",
+           "induced_velocity_probe", "angle_of_attack_probe")
+WIND, SPEED, DT = 8.0, 0.7, 0.1
+
+
+def _surge(k):
+    return 0.2 * math.sin(0.05 * k), 0.01 * math.cos(0.05 * k)
+
+
+def bench_core(turbine, steps):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        model = rotor.build_rotor(load_turbine(turbine), nominal_wind_speed=WIND,
+                                  nominal_rotor_speed=SPEED)
+    state = rotor.initial_state(model)
+    t0 = time.perf_counter()
+    for k in range(steps):
+        x, v = _surge(k)
+        state, out = rotor.step(model, state, DT, WIND, SPEED, x, v)
+    return time.perf_counter() - t0
+
+
+def _instantiate(path, name="bench", **params):
+    md = read_model_description(path)
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+    refs = {v.name: v.valueReference for v in md.modelVariables}
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    for key, value in params.items():
+        if isinstance(value, str):
+            fmu.setString([refs[key]], [value])
+        else:
+            fmu.setReal([refs[key]], [value])
+    fmu.exitInitializationMode()
+    return fmu, refs
+
+
+def bench_fmpy_rotor(path, turbine, steps):
+    fmu, refs = _instantiate(path, turbine=turbine, wind_speed=WIND, rotor_speed=SPEED)
+    vr_in = (fmi2ValueReference * 4)(*(refs[n] for n in INPUTS))
+    vr_out = (fmi2ValueReference * 7)(*(refs[n] for n in OUTPUTS))
+    values_in, values_out = (fmi2Real * 4)(), (fmi2Real * 7)()
+    t, t0 = 0.0, time.perf_counter()
+    for k in range(steps):
+        x, v = _surge(k)
+        values_in[:] = [WIND, SPEED, x, v]
+        fmu.fmi2SetReal(fmu.component, vr_in, 4, values_in)
+        fmu.fmi2DoStep(fmu.component, t, DT, 1)
+        fmu.fmi2GetReal(fmu.component, vr_out, 7, values_out)
+        t += DT
+    elapsed = time.perf_counter() - t0
+    fmu.terminate()
+    fmu.freeInstance()
+    return elapsed
+
+
+def bench_libcosim(path, turbine, steps):
+    try:
+        from libcosimpy.CosimExecution import CosimExecution
+        from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+        from libcosimpy.CosimObserver import CosimObserver
+        from libcosimpy.CosimSlave import CosimLocalSlave
+    except ImportError:
+        return None
+    log_output_level(CosimLogLevel.ERROR)
+    execution = CosimExecution.from_step_size(step_size=int(round(DT * 1e9)))
+    index = execution.add_local_slave(CosimLocalSlave(fmu_path=str(path), instance_name="rotor"))
+    refs = {v.name.decode(): v.reference for v in execution.slave_variables(index)}
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer)
+    execution.string_initial_value(index, refs["turbine"], turbine)
+    execution.real_initial_value(index, refs["wind_speed"], WIND)
+    execution.real_initial_value(index, refs["rotor_speed"], SPEED)
+    out = [refs[n] for n in OUTPUTS]
+    execution.step()  # initialisation happens in the first step
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        execution.step()
+        observer.last_real_values(index, out)
+    return time.perf_counter() - t0
+
+
+def bench_ecos(path, turbine, steps):
+    try:
+        from ecospy import EcosSimulation, EcosSimulationStructure
+    except ImportError:
+        return None
+    structure = EcosSimulationStructure()
+    structure.add_model("rotor", str(path))
+    sim = EcosSimulation(structure=structure, step_size=DT)
+    sim.set_string("rotor::turbine", turbine)
+    sim.set_real("rotor::wind_speed", WIND)
+    sim.set_real("rotor::rotor_speed", SPEED)
+    sim.init()
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        sim.step()
+        for name in OUTPUTS:
+            sim.get_real(f"rotor::{name}")
+    elapsed = time.perf_counter() - t0
+    sim.terminate()
+    sim.free()
+    return elapsed
+
+
+def bench_generator(path, steps):
+    fmu, refs = _instantiate(path)
+    vr_in = (fmi2ValueReference * 1)(refs["aero_torque"])
+    vr_out = (fmi2ValueReference * 3)(*(refs[n] for n in ("rotor_speed", "generator_torque",
+                                                          "electrical_power")))
+    values_in, values_out = (fmi2Real * 1)(6.0e6), (fmi2Real * 3)()
+    t, t0 = 0.0, time.perf_counter()
+    for _ in range(steps):
+        fmu.fmi2SetReal(fmu.component, vr_in, 1, values_in)
+        fmu.fmi2DoStep(fmu.component, t, DT, 1)
+        fmu.fmi2GetReal(fmu.component, vr_out, 3, values_out)
+        t += DT
+    elapsed = time.perf_counter() - t0
+    fmu.terminate()
+    fmu.freeInstance()
+    return elapsed
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=300)
+    parser.add_argument("--turbine", default="merz2012_130m")
+    parser.add_argument("--repeat", type=int, default=3, help="best of this many runs")
+    parser.add_argument("--fmu-dir", help="folder with built FMUs (default: build them now)")
+    args = parser.parse_args(argv)
+    with tempfile.TemporaryDirectory() as tmp:
+        if args.fmu_dir:
+            folder = Path(args.fmu_dir)
+        else:
+            from fmus.build import build
+
+            folder = Path(tmp)
+            build(folder, only=["VawtRotor", "SoftStallGenerator"])
+        rotor_fmu, generator_fmu = folder / "VawtRotor.fmu", folder / "SoftStallGenerator.fmu"
+        n = args.steps
+        core_times, fmpy_times = [], []
+        for _ in range(args.repeat):  # interleaved, so that a busy machine hurts both alike
+            core_times.append(bench_core(args.turbine, n))
+            fmpy_times.append(bench_fmpy_rotor(rotor_fmu, args.turbine, n))
+        core, through_fmpy = min(core_times), min(fmpy_times)
+        lib = bench_libcosim(rotor_fmu, args.turbine, n)
+        ecos = bench_ecos(rotor_fmu, args.turbine, n)
+        gen = min(bench_generator(generator_fmu, 10 * n) for _ in range(args.repeat))
+    us = 1e6
+    print(f"rotor {args.turbine} (20 x 36), {n} steps of {DT} s, best of {args.repeat} "
+          "interleaved runs")
+    print(f"  core rotor.step in process : {core:8.3f} s  ({core / n * us:8.1f} us/step)")
+    print(f"  VawtRotor.fmu through fmpy : {through_fmpy:8.3f} s  "
+          f"({through_fmpy / n * us:8.1f} us/step)")
+    print(f"  ratio fmpy / core          : {through_fmpy / core:8.3f}  "
+          f"(overhead {(through_fmpy - core) / n * us:+.1f} us/step, "
+          f"{100 * (through_fmpy / core - 1):+.1f} %)")
+    for label, value in (("libcosim", lib), ("Ecos", ecos)):
+        if value is None:
+            print(f"  VawtRotor.fmu through {label:<8}: not installed")
+        else:
+            print(f"  VawtRotor.fmu through {label:<8}: {value:6.3f} s  ({value / n * us:8.1f} "
+                  f"us/step, ratio to core {value / core:.3f})")
+    print(f"SoftStallGenerator.fmu through fmpy, set + doStep + get: "
+          f"{gen / (10 * n) * us:.1f} us/step ({10 * n} steps)")
+    return np.array([core, through_fmpy])
+
+
+if __name__ == "__main__":
+    main()

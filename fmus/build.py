@@ -1,0 +1,247 @@
+"""Build the FMUs: ``vawt build-fmus [--out DIR] [--only NAME ...] [--no-shim]``.
+
+Writes ``<Model>.fmu`` for VawtRotor, SoftStallGenerator, SurgePlatform and WindSource (and
+WavePlatform when :mod:`fmus.wave_platform` is present) into ``fmus/build/`` or ``--out``.
+
+Each archive is pythonfmu's (the slave file, pythonfmu's Python files, its binaries) plus, in
+``resources/``, the ``vawt`` sources, the support module and, for VawtRotor, the bundled
+turbines and airfoils (``resources/models``); ``documentation/`` holds index.html and
+externalDependencies.txt. The modelDescription.xml is completed by
+:func:`fmus.model_description.complete`. On Linux the binary ``binaries/linux64/<Model>.so`` is
+the status shim (``fmus/shim/fmi2_status_shim.c``, compiled with the system C compiler against
+fmpy's FMI 2.0 headers) in front of pythonfmu's library, shipped beside it as
+``libpythonfmu-export.so``; ``--no-shim`` keeps pythonfmu's binary as it is.
+"""
+
+import argparse
+import contextlib
+import importlib
+import os
+import shutil
+import subprocess
+import sys
+import sysconfig
+import tempfile
+import zipfile
+from pathlib import Path
+
+import vawt
+import vawt.paths
+from fmus import documentation
+from fmus.model_description import complete
+
+HERE = Path(__file__).resolve().parent
+#: Default output folder (git-ignored).
+DEFAULT_OUT = HERE / "build"
+SUPPORT = "vawt_fmu_support"
+#: model name -> (slave file in fmus/, carries the turbine and airfoil data)
+SLAVES = {
+    "VawtRotor": ("vawt_rotor_fmu.py", True),
+    "SoftStallGenerator": ("vawt_generator_fmu.py", False),
+    "SurgePlatform": ("vawt_platform_fmu.py", False),
+    "WindSource": ("vawt_wind_fmu.py", False),
+}
+WAVE_PLATFORM = "WavePlatform"
+INNER_LIBRARY = "libpythonfmu-export.so"
+#: Capability flags written into <CoSimulation>.
+CAPABILITIES = {
+    "canHandleVariableCommunicationStepSize": "true",
+    "canGetAndSetFMUstate": "true",
+    "canSerializeFMUstate": "false",
+    "canBeInstantiatedOnlyOncePerProcess": "false",
+    "needsExecutionTool": "true",
+}
+
+
+def _vawt_sources() -> Path:
+    # vawt is imported above, before any slave is instantiated, so this is the source tree's
+    # (a slave's bundled import swaps its own copy in and out; see vawt_fmu_support.bundled).
+    return Path(vawt.__file__).resolve().parent
+
+
+def _models_dir() -> Path:
+    return vawt.paths.models_dir()
+
+
+def _fmi_headers() -> Path:
+    import fmpy
+
+    include = Path(fmpy.__file__).resolve().parent / "c-code"
+    if not (include / "fmi2Functions.h").is_file():
+        raise FileNotFoundError(f"fmi2Functions.h not found in {include}")
+    return include
+
+
+def compile_shim(out_dir) -> Path:
+    """Compile the status shim into ``out_dir/shim.so`` and return its path.
+
+    Raises
+    ------
+    RuntimeError
+        If there is no C compiler or compiling fails.
+    """
+    compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+    if compiler is None:
+        raise RuntimeError("no C compiler (cc, gcc or $CC) to compile the status shim; "
+                           "install one or build with --no-shim")
+    soname = sysconfig.get_config_var("INSTSONAME") or ""
+    if ".so" not in soname:
+        soname = ""  # a static libpython: the host must provide the symbols
+    library = Path(out_dir) / "shim.so"
+    command = [compiler, "-shared", "-fPIC", "-O2", "-Wall", "-I", str(_fmi_headers()),
+               f'-DLIBPYTHON_SONAME="{soname}"', "-o", str(library),
+               str(HERE / "shim" / "fmi2_status_shim.c"), "-ldl", "-lpthread"]
+    result = subprocess.run(command, capture_output=True, text=True, check=False)
+    if result.returncode != 0:
+        raise RuntimeError(f"compiling the status shim failed ({' '.join(command)}):\n"
+                           f"{result.stdout}{result.stderr}")
+    return library
+
+
+@contextlib.contextmanager
+def _slave_import_path():
+    """fmus/ on sys.path for the slaves' top-level imports; restored afterwards.
+
+    The slave modules and the support module imported for the build are removed from
+    sys.modules again, so that an FMU loaded later in this process imports its own copies.
+    """
+    before_path, before_modules = list(sys.path), set(sys.modules)
+    sys.path.insert(0, str(HERE))
+    try:
+        yield
+    finally:
+        sys.path[:] = before_path
+        stems = {Path(script).stem for script, _ in SLAVES.values()} | {SUPPORT}
+        for name in set(sys.modules) - before_modules:
+            if name in stems:
+                del sys.modules[name]
+
+
+def _stage(stage: Path, with_models: bool) -> list:
+    ignore = shutil.ignore_patterns("__pycache__", "*.pyc")
+    shutil.copytree(_vawt_sources(), stage / "vawt", ignore=ignore)
+    files = [stage / "vawt"]
+    if with_models:
+        for sub in ("turbines", "airfoils"):
+            shutil.copytree(_models_dir() / sub, stage / "models" / sub, ignore=ignore)
+        files.append(stage / "models")
+    shutil.copy2(HERE / f"{SUPPORT}.py", stage / f"{SUPPORT}.py")
+    files.append(stage / f"{SUPPORT}.py")
+    return files
+
+
+def _rewrite(raw: Path, target: Path, description: bytes, shim: Path | None, name: str):
+    """Copy pythonfmu's archive with the completed description (and the shim)."""
+    linux = f"binaries/linux64/{name}.so"
+    tmp = target.with_suffix(".fmu.part")
+    with zipfile.ZipFile(raw) as src, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as dst:
+        for item in src.infolist():
+            if item.filename == "modelDescription.xml":
+                continue
+            data = src.read(item.filename)
+            if shim is not None and item.filename == linux:
+                dst.writestr(f"binaries/linux64/{INNER_LIBRARY}", data)
+                data = shim.read_bytes()
+            dst.writestr(item.filename, data)
+        dst.writestr("modelDescription.xml", description)
+    os.replace(tmp, target)
+
+
+def build_one(name, out_dir, shim: Path | None = None) -> Path:
+    """Build one FMU of :data:`SLAVES` into ``out_dir`` and return its path."""
+    from pythonfmu import FmuBuilder
+
+    script_name, with_models = SLAVES[name]
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="vawt_fmu_") as tmp, _slave_import_path():
+        tmp = Path(tmp)
+        stage = tmp / "stage"
+        stage.mkdir()
+        project_files = _stage(stage, with_models)
+        module = importlib.import_module(Path(script_name).stem)
+        slave_class = getattr(module, name)
+        slave = slave_class(instance_name="build", resources=str(stage))
+        variables = slave.variables()
+        docs = tmp / "documentation"
+        docs.mkdir()
+        (docs / "index.html").write_text(documentation.index_html(
+            name, slave_class.description, variables, slave_class.DOC_EQUATIONS,
+            slave_class.DOC_REFERENCES, slave_class.DEFAULT_EXPERIMENT, shim is not None),
+            encoding="utf-8")
+        (docs / "externalDependencies.txt").write_text(
+            documentation.external_dependencies(name), encoding="utf-8")
+        raw = FmuBuilder.build_FMU(HERE / script_name, dest=tmp / "raw",
+                                   project_files=project_files, documentation_folder=docs)
+        with zipfile.ZipFile(raw) as z:
+            xml_text = z.read("modelDescription.xml")
+        description = complete(xml_text, variables, slave_class.DEFAULT_EXPERIMENT, CAPABILITIES,
+                               {"version": vawt.__version__})
+        target = out_dir / f"{name}.fmu"
+        _rewrite(Path(raw), target, description, shim, name)
+    return target
+
+
+def build(out_dir=DEFAULT_OUT, only=None, shim=True) -> dict:
+    """Build the FMUs.
+
+    Parameters
+    ----------
+    out_dir : str or pathlib.Path
+        Destination folder (created if missing).
+    only : iterable of str, optional
+        Model names to build (keys of :data:`SLAVES`, or ``WavePlatform``); default all.
+    shim : bool
+        Put the status shim in front of pythonfmu's linux64 binary (needs a C compiler).
+
+    Returns
+    -------
+    dict of str to pathlib.Path
+        Model name -> FMU path.
+    """
+    names = list(SLAVES) + [WAVE_PLATFORM] if only is None else list(only)
+    unknown = [n for n in names if n not in SLAVES and n != WAVE_PLATFORM]
+    if unknown:
+        raise ValueError(f"unknown FMU(s) {unknown}; known: {list(SLAVES) + [WAVE_PLATFORM]}")
+    out_dir = Path(out_dir)
+    built = {}
+    with tempfile.TemporaryDirectory(prefix="vawt_shim_") as tmp:
+        library = compile_shim(tmp) if shim and sys.platform.startswith("linux") else None
+        for name in names:
+            if name in SLAVES:
+                built[name] = build_one(name, out_dir, library)
+    if WAVE_PLATFORM in names:
+        try:
+            wave_platform = importlib.import_module("fmus.wave_platform")
+        except ModuleNotFoundError:
+            wave_platform = None
+        if wave_platform is not None and hasattr(wave_platform, "build"):
+            built[WAVE_PLATFORM] = Path(wave_platform.build(out_dir))
+    return built
+
+
+def main(argv=None) -> int:
+    """Entry point of ``vawt build-fmus``."""
+    parser = argparse.ArgumentParser(
+        prog="vawt build-fmus",
+        description="Build the FMI 2.0 co-simulation FMUs into fmus/build/ (or --out).")
+    parser.add_argument("--out", default=str(DEFAULT_OUT),
+                        help="output folder (default fmus/build)")
+    parser.add_argument("--only", nargs="+", metavar="NAME",
+                        help=f"build only these: {', '.join(list(SLAVES) + [WAVE_PLATFORM])}")
+    parser.add_argument("--no-shim", action="store_true",
+                        help="keep pythonfmu's binary (no C compiler needed; errors surface as "
+                             "fmi2Discard at the next step)")
+    args = parser.parse_args(argv)
+    try:
+        built = build(args.out, args.only, shim=not args.no_shim)
+    except (RuntimeError, ValueError, OSError) as exc:
+        print(f"vawt build-fmus: {exc}", file=sys.stderr)
+        return 1
+    for name, path in built.items():
+        print(f"{name}: {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

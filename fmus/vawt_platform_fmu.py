@@ -1,0 +1,112 @@
+"""SurgePlatform: the surge mass-spring-damper of :mod:`vawt.platform` as an FMI 2.0 slave.
+
+A thin adapter: the parameters build a :class:`vawt.platform.SurgePlatform`; each do_step holds
+``thrust + external_force`` over the step (zero-order hold: the only force a co-simulation slave
+knows) and advances the state exactly with :func:`vawt.platform.step`.
+"""
+
+import math
+
+from vawt_fmu_support import (
+    Variable,
+    VawtSlave,
+    bundled,
+    check_finite,
+    check_positive,
+    check_range,
+)
+
+_PARAMETERS = ("mass", "natural_frequency", "stiffness", "damping_ratio", "initial_position",
+               "initial_velocity")
+
+
+class SurgePlatform(VawtSlave):
+    """Surge degree of freedom of a floating platform (linear, exact per step)."""
+
+    description = ("Floating platform in surge: m x'' + c x' + k x = thrust + external_force, "
+                   "integrated exactly over each step for a force held over the step")
+    DEFAULT_EXPERIMENT = (0.0, 60.0, 0.1)
+    VARIABLES = (
+        Variable("mass", "parameter", "Mass m of the whole structure in surge, > 0", unit="kg",
+                 start=5.0e6, minimum=0.0),
+        Variable("natural_frequency", "parameter", "Undamped natural frequency f_n; k = m (2 pi "
+                 "f_n)^2 (used when stiffness is not > 0)", unit="Hz", start=0.03, minimum=0.0),
+        Variable("stiffness", "parameter", "Surge stiffness k; if > 0 it overrides "
+                 "natural_frequency", unit="N/m", start=0.0, minimum=0.0),
+        Variable("damping_ratio", "parameter", "Damping ratio zeta: c = 2 zeta sqrt(k m)",
+                 unit="1", start=0.05, minimum=0.0),
+        Variable("initial_position", "parameter", "Surge position at the start", unit="m",
+                 start=0.0),
+        Variable("initial_velocity", "parameter", "Surge velocity at the start", unit="m/s",
+                 start=0.0),
+        Variable("thrust", "input", "Rotor thrust along +X, held over the step", unit="N",
+                 start=0.0),
+        Variable("external_force", "input", "Any other surge force along +X, held over the step",
+                 unit="N", start=0.0),
+        Variable("surge_position", "output", "Surge position x along +X from rest", unit="m",
+                 initial_dependencies=("initial_position",)),
+        Variable("surge_velocity", "output", "Surge velocity x'", unit="m/s",
+                 initial_dependencies=("initial_velocity",)),
+        Variable("surge_acceleration", "output", "Surge acceleration x'' = (F - c x' - k x) / m "
+                 "with the force applied during the step", unit="m/s2",
+                 initial_dependencies=_PARAMETERS + ("thrust", "external_force")),
+    )
+    DOC_EQUATIONS = """
+<p><i>m x''</i> + <i>c x'</i> + <i>k x</i> = <i>F</i>, <i>F</i> = <code>thrust</code> +
+<code>external_force</code> (S 1); <i>k</i> = <i>m</i> (2&pi; <i>f</i><sub>n</sub>)<sup>2</sup>
+unless <code>stiffness</code> &gt; 0, <i>c</i> = 2 &zeta; &radic;(<i>k m</i>) (S 2).</p>
+<p>With <i>z</i> = (<i>x</i>, <i>x'</i>), <i>z'</i> = <i>A z</i> + <i>B F</i>. The force is held
+over each step, and the state at the end of the step is the exact solution, from the matrix
+exponential of the augmented system [[<i>A</i>, <i>B</i>, 0], [0, 0, 1], [0, 0, 0]]
+(Van Loan 1978) (S 3): exact to round-off for any step size. The core function also offers a
+first-order hold (force linear over the step).</p>
+<p><code>surge_acceleration</code> at the end of a step uses the force held during that step.
+Outputs after a step depend on the inputs only through the state.</p>
+"""
+    DOC_REFERENCES = (
+        "K. O. Merz, Energy Procedia 24 (2012) 44-51, section 5.1.",
+        "C. F. Van Loan, Computing integrals involving the matrix exponential, IEEE Trans. "
+        "Automatic Control 23 (1978) 395-404.",
+    )
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._core = None
+        self._platform = None
+        self._state = None
+        self._force = 0.0
+
+    def initialize(self, start_time):
+        core = bundled(self.resources, "vawt.platform")
+        check_positive("mass", self.mass, "kg")
+        check_finite("stiffness", self.stiffness, "N/m")
+        if not self.stiffness > 0:
+            check_range("natural_frequency", self.natural_frequency, 0.0, math.inf, "Hz")
+        check_range("damping_ratio", self.damping_ratio, 0.0, math.inf, "1")
+        for name in ("initial_position", "initial_velocity", "thrust", "external_force"):
+            check_finite(name, getattr(self, name))
+        platform = core.build_platform(self.mass, self.natural_frequency, self.damping_ratio,
+                                       self.stiffness)
+        state = core.initial_state(self.initial_position, self.initial_velocity, start_time)
+        self._core, self._platform = core, platform
+        self._commit(state, self.thrust + self.external_force)
+
+    def _commit(self, state, force):
+        self._state, self._force = state, force
+        self.surge_position = state.surge_position
+        self.surge_velocity = state.surge_velocity
+        self.surge_acceleration = self._core.acceleration(self._platform, state, force)
+
+    def advance(self, current_time, step_size):
+        force = self.thrust + self.external_force
+        state = self._core.step(self._platform, self._state, step_size, force)
+        self._commit(state, force)
+
+    def internal_state(self):
+        return {"state": self._state, "force": self._force}
+
+    def restore_internal(self, state):
+        self._state, self._force = state["state"], state["force"]
+
+    def shared_objects(self):
+        return (self._platform,) if self._platform is not None else ()

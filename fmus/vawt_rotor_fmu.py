@@ -1,0 +1,248 @@
+"""VawtRotor: the ghost-blade BEM rotor of :mod:`vawt.rotor` as an FMI 2.0 co-simulation slave.
+
+A thin adapter: parameters and inputs are checked and handed to :func:`vawt.rotor.build_rotor`
+(at exit_initialization_mode, with the current ``wind_speed`` and ``rotor_speed`` as the nominal
+values that fix the dynamic-stall constants) and :func:`vawt.rotor.step` (each do_step, with
+the step size); the outputs are the core's outputs at the end of the step.
+"""
+
+import math
+import warnings
+from pathlib import Path
+
+import numpy as np
+from pythonfmu.enums import Fmi2Status
+from vawt_fmu_support import (
+    Variable,
+    VariableError,
+    VawtSlave,
+    bundled,
+    check_choice,
+    check_finite,
+    check_positive,
+    check_range,
+)
+
+#: Largest blade speed |Omega| R accepted [m/s]: the documented rotor-speed range is
+#: |rotor_speed| <= MAX_TIP_SPEED / R, with R the turbine's outer radius: 5.0 rad/s for the
+#: 130 m rotor (R = 65.0 m), 38.9 rad/s for the Sandia 17 m (R = 8.36 m).
+MAX_TIP_SPEED = 325.0
+#: Accepted mean wind speeds [m/s].
+WIND_SPEED_RANGE = (0.0, 60.0)
+#: Start values of the inputs: the paper's 8 m/s case near maximum C_P (PHYSICS 8, 11).
+NOMINAL_WIND_SPEED, NOMINAL_ROTOR_SPEED = 8.0, 0.7
+
+_PARAMETERS = ("turbine", "rows", "columns", "dynamic_stall", "inflow_time_scale", "air_density",
+               "rotor_center_height", "turbulence_file", "initial_azimuth", "initial_settling")
+_INPUTS = ("wind_speed", "rotor_speed", "surge_position", "surge_velocity")
+_OUTPUTS = ("thrust", "side_force", "aero_torque", "aero_power", "azimuth",
+            "induced_velocity_probe", "angle_of_attack_probe")
+_ALL = _PARAMETERS + _INPUTS
+
+
+class VawtRotor(VawtSlave):
+    """Aerodynamic rotor of a floating Darrieus VAWT (ghost-blade BEM, Merz 2012)."""
+
+    description = ("Darrieus VAWT rotor: ghost-blade blade-element momentum model with TUDk "
+                   "dynamic inflow and Oye dynamic stall (Merz 2012), on a surging platform")
+    DEFAULT_EXPERIMENT = (0.0, 60.0, 0.1)
+    VARIABLES = (
+        Variable("turbine", "parameter", "Bundled turbine name (merz2012_130m, sandia17m, "
+                 "sandia34m) or the path of a turbine TOML file", kind="String",
+                 start="merz2012_130m"),
+        Variable("rows", "parameter", "Rows N_r of the swept surface (blade elements along the "
+                 "span), >= 2", kind="Integer", start=20, minimum=2),
+        Variable("columns", "parameter", "Columns N_c of the swept surface (azimuthal "
+                 "streamtubes), an even multiple of the number of blades", kind="Integer",
+                 start=36, minimum=2),
+        Variable("dynamic_stall", "parameter", "Dynamic-stall model: oye (modified Oye) or none "
+                 "(quasi-steady)", kind="String", start="oye"),
+        Variable("inflow_time_scale", "parameter", "Multiplier of the TUDk inflow time constants, "
+                 "> 0 (1 dynamic, 0.05 quasi-steady, 20 constant induction)", unit="1",
+                 start=1.0, minimum=0.0),
+        Variable("air_density", "parameter", "Air density; 0 or negative: the turbine file's "
+                 "value", unit="kg/m3", start=0.0),
+        Variable("rotor_center_height", "parameter", "Rotor centre height above ground, for "
+                 "sampling the turbulence box; 0 or negative: the turbine file's value", unit="m",
+                 start=0.0),
+        Variable("turbulence_file", "parameter", "Turbulence box (HAWC2 box.json or its folder, "
+                 "or TurbSim .bts); empty: uniform inflow", kind="String", start=""),
+        Variable("initial_azimuth", "parameter", "Azimuth of real blade 1 at the start, from +X "
+                 "(downwind) about +Z", unit="rad", start=0.0),
+        Variable("initial_settling", "parameter", "Revolutions run before the start at the "
+                 "initial wind and rotor speed (uniform wind, quasi-steady induction) so that the "
+                 "run begins from the periodic equilibrium; 0: start from zero induction",
+                 unit="1", start=3.0, minimum=0.0),
+        Variable("wind_speed", "input", "Mean wind speed at the rotor along +X (downwind), in "
+                 "[0, 60] m/s", unit="m/s", start=NOMINAL_WIND_SPEED, minimum=WIND_SPEED_RANGE[0],
+                 maximum=WIND_SPEED_RANGE[1]),
+        Variable("rotor_speed", "input", "Rotor speed about +Z; |rotor_speed| * R <= 325 m/s "
+                 "(5.0 rad/s for the 130 m rotor)", unit="rad/s", start=NOMINAL_ROTOR_SPEED),
+        Variable("surge_position", "input", "Platform surge along +X from rest", unit="m",
+                 start=0.0),
+        Variable("surge_velocity", "input", "Platform surge velocity along +X", unit="m/s",
+                 start=0.0),
+        Variable("thrust", "output", "Rotor force along +X (real blades)", unit="N",
+                 initial_dependencies=_ALL),
+        Variable("side_force", "output", "Rotor force along +Y (real blades)", unit="N",
+                 initial_dependencies=_ALL),
+        Variable("aero_torque", "output", "Aerodynamic torque about +Z (drives the rotor when "
+                 "> 0)", unit="N.m", initial_dependencies=_ALL),
+        Variable("aero_power", "output", "aero_torque * rotor_speed", unit="W",
+                 initial_dependencies=_ALL),
+        Variable("azimuth", "output", "Azimuth of real blade 1 from +X about +Z, in [0, 2 pi)",
+                 unit="rad", initial_dependencies=("initial_azimuth",)),
+        Variable("induced_velocity_probe", "output", "X component of the induced velocity at the "
+                 "probe element (upwind, next to the equator and the midplane)", unit="m/s",
+                 initial_dependencies=_ALL),
+        Variable("angle_of_attack_probe", "output", "Angle of attack at the probe element",
+                 unit="rad", initial_dependencies=_ALL),
+    )
+    DOC_EQUATIONS = """
+<p>The rotor is the ghost-blade blade-element momentum model of Merz (2012), implemented in
+<code>vawt.rotor</code>: the swept surface is divided into <i>N<sub>r</sub></i> rows and
+<i>N<sub>c</sub></i> columns; <i>N<sub>c</sub></i> blades (of which <i>N<sub>b</sub></i> are real)
+sample the flow at the surface elements; the momentum balance on each element gives the
+quasi-steady induction (P 2), filtered by the TUDk two-lag model (P 3-8), and the blade lift
+follows the modified Oye dynamic-stall model. Each step of size <i>h</i> advances the azimuth
+by <i>&Omega; h</i> and returns the loads at the end of the step.</p>
+<p>The platform motion enters as blade velocity (the relative wind is reduced by
+<code>surge_velocity</code>) and, with a turbulence box, as a shift of the sampling point by
+<code>surge_position</code> (frozen turbulence advected at the mean wind speed).</p>
+<p>Outputs after a step depend on the inputs of that step only through the state: no direct
+feedthrough (ModelStructure/Outputs dependencies="").</p>
+"""
+    DOC_REFERENCES = (
+        "K. O. Merz, A Method for Analysis of VAWT Aerodynamic Loads under Turbulent Wind and "
+        "Platform Motion, Energy Procedia 24 (2012) 44-51, doi:10.1016/j.egypro.2012.06.085.",
+        "H. Snel and J. G. Schepers, Joint investigation of dynamic inflow effects and "
+        "implementation of an engineering method, ECN-C--94-107 (1995).",
+        "M. O. L. Hansen, Aerodynamics of Wind Turbines, 2nd ed., Earthscan (2008).",
+    )
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._core = None
+        self._model = None
+        self._state = None
+        self._warned = set()
+
+    def _collect_warnings(self, caught):
+        for w in caught:
+            text = str(w.message)
+            if text not in self._warned:
+                self._warned.add(text)
+                self.log(f"VawtRotor '{self.instance_name}': {text}", Fmi2Status.warning)
+
+    def _load_turbine(self):
+        files = bundled(self.resources, "vawt.turbine_files")
+        paths = bundled(self.resources, "vawt.paths")
+        try:
+            return files.load_turbine(self.turbine)
+        except (ValueError, OSError) as exc:
+            names = sorted(p.stem for p in (paths.models_dir() / "turbines").glob("*.toml"))
+            raise VariableError("turbine", self.turbine, f"a bundled turbine name "
+                                f"({', '.join(names)}) or a valid turbine file ({exc})") from None
+
+    def _load_field(self):
+        if not self.turbulence_file:
+            return None
+        allowed = ("an existing HAWC2 box.json (or a folder holding one) or TurbSim .bts file, "
+                   "or empty for uniform inflow")
+        if not Path(self.turbulence_file).exists():
+            raise VariableError("turbulence_file", self.turbulence_file, allowed + "; no such file")
+        turbulence = bundled(self.resources, "vawt.turbulence")
+        try:
+            return turbulence.load_box(self.turbulence_file)
+        except (ValueError, OSError) as exc:
+            raise VariableError("turbulence_file", self.turbulence_file,
+                                f"{allowed} ({exc})") from None
+
+    @staticmethod
+    def _check_rotor_speed(value, radius):
+        limit = MAX_TIP_SPEED / radius
+        if not -limit <= value <= limit:  # also False for NaN
+            check_range("rotor_speed", value, -limit, limit, "rad/s",
+                        f"|rotor_speed| * R <= MAX_TIP_SPEED = {MAX_TIP_SPEED:g} m/s, "
+                        f"R = {radius:.6g} m")
+
+    def check_inputs(self):
+        super().check_inputs()
+        check_range("wind_speed", self.wind_speed, *WIND_SPEED_RANGE, "m/s")
+        self._check_rotor_speed(self.rotor_speed, self._model.outer_radius)
+
+    def initialize(self, start_time):
+        rotor = bundled(self.resources, "vawt.rotor")
+        stall = bundled(self.resources, "vawt.dynamic_stall")
+        check_range("rows", self.rows, 2, math.inf, "", "an integer >= 2")
+        check_range("columns", self.columns, 2, math.inf, "",
+                    "an even multiple of the number of blades")
+        check_choice("dynamic_stall", self.dynamic_stall, sorted(stall.MODELS))
+        check_positive("inflow_time_scale", self.inflow_time_scale)
+        for name in ("air_density", "rotor_center_height", "initial_azimuth"):
+            check_finite(name, getattr(self, name))
+        check_range("initial_settling", self.initial_settling, 0.0, 1000.0, "",
+                    "revolutions in [0, 1000]")
+        for name in _INPUTS:
+            check_finite(name, getattr(self, name))
+        check_range("wind_speed", self.wind_speed, *WIND_SPEED_RANGE, "m/s")
+        turbine = self._load_turbine()
+        self._check_rotor_speed(self.rotor_speed, turbine.outer_radius)
+        field = self._load_field()
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            try:
+                model = rotor.build_rotor(
+                    turbine, rows=self.rows, columns=self.columns,
+                    dynamic_stall=self.dynamic_stall, inflow_time_scale=self.inflow_time_scale,
+                    air_density=self.air_density if self.air_density > 0 else None,
+                    rotor_center_height=(self.rotor_center_height
+                                         if self.rotor_center_height > 0 else None),
+                    field=field, nominal_wind_speed=self.wind_speed,
+                    nominal_rotor_speed=self.rotor_speed,
+                )
+            except ValueError as exc:  # the core's InputError names the field and the range
+                field_name = getattr(exc, "field", "rotor")
+                raise VariableError(field_name, getattr(self, field_name, "?"),
+                                    getattr(exc, "allowed", str(exc))) from None
+            state = rotor.settled_state(model, self.wind_speed, self.rotor_speed,
+                                        revolutions=self.initial_settling,
+                                        azimuth=self.initial_azimuth, time=start_time)
+            # Outputs at the start: the loads of the initial state (a step of zero length).
+            _, out = rotor.step(model, state, 0.0, self.wind_speed, self.rotor_speed,
+                                self.surge_position, self.surge_velocity)
+        self._collect_warnings(caught)
+        self._publish(out)
+        self._core, self._model, self._state = rotor, model, state
+
+    def _publish(self, out):
+        self.thrust = out.thrust
+        self.side_force = out.side_force
+        self.aero_torque = out.aero_torque
+        self.aero_power = out.aero_power
+        self.azimuth = out.azimuth
+        self.induced_velocity_probe = out.induced_velocity_probe
+        self.angle_of_attack_probe = out.angle_of_attack_probe
+
+    def advance(self, current_time, step_size):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            state, out = self._core.step(self._model, self._state, step_size, self.wind_speed,
+                                    self.rotor_speed, self.surge_position, self.surge_velocity)
+        if caught:
+            self._collect_warnings(caught)
+        values = [getattr(out, name) for name in _OUTPUTS]
+        if not all(math.isfinite(v) for v in values):
+            bad = [n for n, v in zip(_OUTPUTS, values, strict=True) if not math.isfinite(v)]
+            raise FloatingPointError(f"non-finite rotor outputs {bad}")
+        self._state = state
+        self._publish(out)
+
+    def internal_state(self):
+        return {"model": self._model, "state": self._state}
+
+    def restore_internal(self, state):
+        self._model, self._state = state["model"], state["state"]
+
+    def shared_objects(self):
+        return (self._model,) if self._model is not None else ()

@@ -1,0 +1,76 @@
+"""WindSource: the mean-wind-speed signal of :mod:`vawt.wind_signal` as an FMI 2.0 slave.
+
+So that a system description runs in any SSP master without a master-side signal: the output
+``wind_speed`` after each do_step is the signal at the end of the step (at the start time after
+initialisation).
+"""
+
+from vawt_fmu_support import Variable, VariableError, VawtSlave, bundled, check_choice, check_finite
+
+_PARAMETERS = ("mode", "wind_speed_start", "wind_speed_end", "step_time", "csv_file")
+
+
+class WindSource(VawtSlave):
+    """Mean wind speed: constant, a step, or a CSV table (linear interpolation)."""
+
+    description = ("Mean wind speed source: constant, a step at step_time, or a table (time, "
+                   "wind_speed) read from a CSV file and linearly interpolated")
+    DEFAULT_EXPERIMENT = (0.0, 60.0, 0.1)
+    VARIABLES = (
+        Variable("mode", "parameter", "Signal: constant (wind_speed_start), step "
+                 "(wind_speed_start before step_time, wind_speed_end from it) or csv (csv_file)",
+                 kind="String", start="constant"),
+        Variable("wind_speed_start", "parameter", "Wind speed of constant, and before the step",
+                 unit="m/s", start=8.0),
+        Variable("wind_speed_end", "parameter", "Wind speed from step_time on (step)",
+                 unit="m/s", start=10.0),
+        Variable("step_time", "parameter", "Time of the step (step)", unit="s", start=30.0),
+        Variable("csv_file", "parameter", "CSV file with the columns time [s] and wind_speed "
+                 "[m/s] (csv); outside its times the end values are held", kind="String",
+                 start=""),
+        Variable("wind_speed", "output", "Mean wind speed at the end of the step", unit="m/s",
+                 initial_dependencies=_PARAMETERS),
+    )
+    DOC_EQUATIONS = """
+<ul>
+<li><code>constant</code>: <i>U</i>(<i>t</i>) = <code>wind_speed_start</code>.</li>
+<li><code>step</code>: <i>U</i>(<i>t</i>) = <code>wind_speed_start</code> for <i>t</i> &lt;
+<code>step_time</code>, <code>wind_speed_end</code> for <i>t</i> &ge; <code>step_time</code>.</li>
+<li><code>csv</code>: <i>U</i>(<i>t</i>) interpolated linearly in the table of
+<code>csv_file</code> (header with the columns <code>time</code> and <code>wind_speed</code>,
+comma-separated; lines starting with # are comments; times strictly increasing); the first or
+last value is held outside the table.</li>
+</ul>
+<p>After a step from <i>t</i> to <i>t</i> + <i>h</i> the output is <i>U</i>(<i>t</i> + <i>h</i>);
+after initialisation it is <i>U</i>(<i>t</i><sub>start</sub>).</p>
+"""
+    DOC_REFERENCES = ("K. O. Merz, Energy Procedia 24 (2012) 44-51, section 5.1 (the 8 m/s case).",)
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._core = None
+        self._signal = None
+
+    def initialize(self, start_time):
+        core = bundled(self.resources, "vawt.wind_signal")
+        check_choice("mode", self.mode, core.MODES)
+        for name in ("wind_speed_start", "wind_speed_end", "step_time"):
+            check_finite(name, getattr(self, name))
+        table = None
+        if self.mode == "csv":
+            try:
+                table = core.load_csv(self.csv_file)
+            except ValueError as exc:
+                raise VariableError("csv_file", self.csv_file,
+                                    f"a CSV file with the columns time and wind_speed ({exc})"
+                                    ) from None
+        signal = core.build_signal(self.mode, self.wind_speed_start, self.wind_speed_end,
+                                   self.step_time, table)
+        self._core, self._signal = core, signal
+        self.wind_speed = core.wind_speed(signal, start_time)
+
+    def advance(self, current_time, step_size):
+        self.wind_speed = self._core.wind_speed(self._signal, current_time + step_size)
+
+    def shared_objects(self):
+        return (self._signal,) if self._signal is not None else ()

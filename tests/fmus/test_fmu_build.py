@@ -1,0 +1,73 @@
+"""The build command, and which vawt sources an FMU runs."""
+
+import os
+import subprocess
+import sys
+import textwrap
+import zipfile
+
+from fmu_harness import OK, Harness
+
+import vawt
+from fmus.build import main
+
+
+def test_build_command_writes_the_requested_fmus(tmp_path, capsys):
+    assert main(["--out", str(tmp_path), "--only", "WindSource", "SurgePlatform"]) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["SurgePlatform.fmu", "WindSource.fmu"]
+    assert "WindSource" in capsys.readouterr().out
+
+
+def test_build_command_rejects_an_unknown_model(tmp_path, capsys):
+    assert main(["--out", str(tmp_path), "--only", "Nacelle"]) == 1
+    assert "unknown FMU(s) ['Nacelle']" in capsys.readouterr().err
+
+
+def test_no_shim_keeps_the_pythonfmu_binary(tmp_path):
+    assert main(["--out", str(tmp_path), "--only", "WindSource", "--no-shim"]) == 0
+    with zipfile.ZipFile(tmp_path / "WindSource.fmu") as z:
+        names = z.namelist()
+        binary = z.read("binaries/linux64/WindSource.so")
+    import pythonfmu
+
+    original = os.path.join(os.path.dirname(pythonfmu.__file__), "resources", "binaries",
+                            "linux64", "libpythonfmu-export.so")
+    assert "binaries/linux64/libpythonfmu-export.so" not in names
+    with open(original, "rb") as f:
+        assert binary == f.read()
+
+
+def test_fmu_runs_its_own_vawt_when_another_is_loaded(built_fmus):
+    # This process has the source tree's vawt loaded; the FMU imports a private copy from its
+    # resources and leaves the process's vawt alone.
+    fmu = Harness(built_fmus["VawtRotor"])
+    assert fmu.initialize() == OK
+    support = sys.modules["vawt_fmu_support"]
+    resources = os.path.realpath(os.path.join(fmu.unzip_dir, "resources"))
+    module = support._BUNDLES[resources]["vawt.rotor"]
+    assert os.path.realpath(module.__file__).startswith(resources)
+    assert sys.modules["vawt"] is vawt
+    fmu.close()
+
+
+def test_fmu_provides_the_vawt_of_a_process_that_has_none(built_fmus, tmp_path):
+    script = textwrap.dedent(f"""
+        import os, sys, fmpy
+        assert "vawt" not in sys.modules
+        folder = fmpy.extract({str(built_fmus["SoftStallGenerator"])!r}, {str(tmp_path)!r})
+        fmpy.simulate_fmu(folder, stop_time=0.2, step_size=0.1)
+        print(os.path.realpath(sys.modules["vawt"].__file__))
+    """)
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         timeout=120, env=env, cwd=tmp_path, check=False)
+    assert run.returncode == 0, run.stderr
+    loaded = run.stdout.strip().splitlines()[-1]
+    assert loaded.startswith(os.path.realpath(tmp_path / "resources"))
+
+
+def test_start_time_is_honoured(built_fmus):
+    fmu = Harness(built_fmus["WindSource"])
+    assert fmu.initialize(start_time=40.0, mode="step", step_time=30.0) == OK
+    assert fmu.get("wind_speed") == [10.0]  # wind_speed_end: t = 40 s is after the step
+    fmu.close()
