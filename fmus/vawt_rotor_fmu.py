@@ -10,7 +10,6 @@ import math
 import warnings
 from pathlib import Path
 
-import numpy as np
 from pythonfmu.enums import Fmi2Status
 from vawt_fmu_support import (
     Variable,

@@ -13,7 +13,7 @@ COMMANDS = {
     "wind": ("vawt.wind_cli", "turbulent wind fields: 'vawt wind generate ...'"),
     "build-fmus": ("fmus.build", "build the FMUs into fmus/build/"),
     "run": ("cosim.cli", "run an SSP system description with the co-simulation master"),
-    "reproduce": ("experiments.reproduce", "reproduce a paper: 'vawt reproduce merz2012 --out DIR'"),
+    "reproduce": ("experiments.reproduce", "reproduce a paper: 'vawt reproduce merz2012 ...'"),
 }
 
 
