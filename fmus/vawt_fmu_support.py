@@ -272,6 +272,9 @@ class VawtSlave(Fmi2Slave):
         """Advance over one step and publish the outputs; change nothing if it raises."""
         raise NotImplementedError
 
+    def initial_outputs(self):
+        """Publish the outputs that parameters alone determine (default: none)."""
+
     def check_inputs(self):
         """Raise :class:`VariableError` for a bad input (default: every Real input finite)."""
         for name, unit in self._real_inputs:
@@ -321,7 +324,14 @@ class VawtSlave(Fmi2Slave):
             self._fail(ERROR, self._explain(exc, "setup_experiment"))
 
     def enter_initialization_mode(self):
-        pass
+        # Outputs that follow from parameters alone are published here, so that a master that
+        # exchanges values in initialization mode (ours, libcosim, Ecos) hands the neighbours
+        # their real start values before they initialise (e.g. the rotor settles at the
+        # generator's initial speed, not at 0).
+        try:
+            self.initial_outputs()
+        except Exception as exc:  # never let an exception reach pythonfmu (it becomes fatal)
+            self._fail(ERROR, self._explain(exc, "enter_initialization_mode"))
 
     def exit_initialization_mode(self):
         try:

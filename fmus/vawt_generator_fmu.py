@@ -96,6 +96,9 @@ form. The update is exact to round-off for any step size.</p>
                      initial_dependencies=law_deps),
         )
 
+    def initial_outputs(self):
+        self.rotor_speed = self.initial_rotor_speed
+
     def initialize(self, start_time):
         core = bundled(self.resources, "vawt.drivetrain")
         check_choice("law", self.law, sorted(core.LAWS))

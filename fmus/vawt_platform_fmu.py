@@ -76,6 +76,10 @@ Outputs after a step depend on the inputs only through the state.</p>
         self._state = None
         self._force = 0.0
 
+    def initial_outputs(self):
+        self.surge_position = self.initial_position
+        self.surge_velocity = self.initial_velocity
+
     def initialize(self, start_time):
         core = bundled(self.resources, "vawt.platform")
         check_positive("mass", self.mass, "kg")

@@ -51,6 +51,10 @@ after initialisation it is <i>U</i>(<i>t</i><sub>start</sub>).</p>
         self._core = None
         self._signal = None
 
+    def initial_outputs(self):
+        if self.mode in ("constant", "step"):  # a CSV series is read at exit only
+            self.wind_speed = self.wind_speed_start
+
     def initialize(self, start_time):
         core = bundled(self.resources, "vawt.wind_signal")
         check_choice("mode", self.mode, core.MODES)

@@ -1,0 +1,184 @@
+"""Markdown report of the Merz (2012) reproduction: table, ratios, the paper's conclusions."""
+
+import json
+
+import numpy as np
+
+from experiments.merz2012 import INDUCTION, NATURAL_FREQUENCIES
+
+#: A ratio of standard deviations within this of 1 counts as "nearly the same" (5 %: the scatter
+#: of a standard deviation over a few hundred seconds of turbulent record is of that order).
+SAME = 0.05
+QUANTITIES = (
+    ("thrust", "thrust [kN]", 1e-3),
+    ("aero_torque", "aerodynamic torque [MN m]", 1e-6),
+    ("surge_position", "surge displacement [m]", 1.0),
+    ("induction_factor", "induction factor at the probe [-]", 1.0),
+)
+
+
+def _table(stats):
+    head = (
+        "| f_n [Hz] | induction | "
+        + " | ".join(f"{label} mean | std" for _, label, _ in QUANTITIES)
+        + " |"
+    )
+    lines = [head, "|" + "---|" * (2 + 2 * len(QUANTITIES))]
+    for fn in NATURAL_FREQUENCIES:
+        for ind in INDUCTION:
+            s = stats[(ind, fn)]
+            cells = " | ".join(f"{s[k][0] * f:.4g} | {s[k][1] * f:.4g}" for k, _, f in QUANTITIES)
+            lines.append(f"| {fn:.2f} | {ind} | {cells} |")
+    return lines
+
+
+def _ratios(stats):
+    lines = [
+        "| f_n [Hz] | quantity | std quasi-steady / dynamic | std constant / dynamic | "
+        "mean quasi-steady / dynamic | mean constant / dynamic |",
+        "|---|---|---|---|---|---|",
+    ]
+    ratios = {}
+    for fn in NATURAL_FREQUENCIES:
+        for key, label, _ in QUANTITIES:
+            d, q, c = (stats[(i, fn)][key] for i in ("dynamic", "quasi_steady", "constant"))
+            r = (q[1] / d[1], c[1] / d[1], q[0] / d[0], c[0] / d[0])
+            ratios[(fn, key)] = r
+            lines.append(f"| {fn:.2f} | {label} | " + " | ".join(f"{v:.3f}" for v in r) + " |")
+    return lines, ratios
+
+
+def _band(frequency, h):
+    inside = (np.abs(h) > 0.1) & (np.abs(h) < 0.9)
+    return (frequency[inside].min(), frequency[inside].max()) if inside.any() else (np.nan, np.nan)
+
+
+def _verdict(ok):
+    return "borne out" if ok else "NOT borne out"
+
+
+def _conclusions(stats, ratios, spectra, curves, frequency):
+    fine = np.logspace(-3, 0, 400)
+    lines = []
+    label0, (tau1, tau2, _, _) = next(iter(curves.items()))
+    from vawt.dynamic_inflow import transfer_function
+
+    lo, hi = _band(fine, transfer_function(fine, tau1, tau2))
+    lines.append(
+        f"1. *Dynamic inflow matters over about 0.01-0.4 Hz* (section 5, Figure 2): for "
+        f"the 100 m example the transfer function lies between 0.1 and 0.9 in magnitude "
+        f"from {lo:.3f} to {hi:.2f} Hz: {_verdict(lo < 0.02 and 0.25 < hi < 0.6)}."
+    )
+    fn0 = NATURAL_FREQUENCIES[0]
+    a = stats[("dynamic", fn0)]["induction_factor"][0]
+    lines.append(
+        f"2. *a is about 0.20 at the probe at maximum C_P and 8 m/s* (section 5): the "
+        f"dynamic case gives a = {a:.3f}: {_verdict(0.1 <= a <= 0.3)} (within 0.1-0.3)."
+    )
+    vq, vc = ratios[(fn0, "induction_factor")][:2]
+    lines.append(
+        f"3. *The induced-velocity spectra differ markedly between the three cases* "
+        f"(section 5.3, Figure 4 left): the standard deviation of the probe's induction is "
+        f"{vq:.2f} (quasi-steady) and {vc:.2f} (constant) times the dynamic one: "
+        f"{_verdict(abs(vq - 1) > SAME or abs(vc - 1) > SAME)}."
+    )
+    tq, tc = ratios[(fn0, "thrust")][:2]
+    qq, qc = ratios[(fn0, "aero_torque")][:2]
+    ok = abs(tq - 1) <= SAME and abs(qq - 1) <= SAME
+    lines.append(
+        f"4. *Thrust and torque spectra differ little, least between dynamic and "
+        f"quasi-steady* (section 5.3, Figure 4 right): std ratios quasi-steady/dynamic "
+        f"{tq:.3f} (thrust) and {qq:.3f} (torque), constant/dynamic {tc:.3f} and {qc:.3f}: "
+        f"{_verdict(ok and abs(tc - 1) + abs(qc - 1) >= abs(tq - 1) + abs(qq - 1))}."
+    )
+    parts, ok_all, larger = [], True, True
+    for fn in NATURAL_FREQUENCIES:
+        q, c = ratios[(fn, "surge_position")][:2]
+        parts.append(f"{fn:.2f} Hz: {q:.3f} / {c:.3f}")
+        ok_all &= abs(q - 1) <= SAME
+        larger &= abs(c - 1) >= abs(q - 1)
+    lines.append(
+        "5. *Quasi-steady induction has little effect on the platform response; constant "
+        "induction a larger one* (section 5.3, Figure 5, and section 6): surge std ratios "
+        "quasi-steady/dynamic and constant/dynamic " + "; ".join(parts) + ": "
+        f"{_verdict(ok_all)} for quasi-steady (within {SAME:.0%}); constant differs more "
+        f"at every frequency: {_verdict(larger)}."
+    )
+    return lines
+
+
+def write_report(
+    path,
+    *,
+    stats,
+    spectra,
+    curves,
+    frequency,
+    duration,
+    settle_time,
+    step,
+    seed,
+    walls,
+    wall_total,
+    segment,
+    quick,
+):
+    """Write ``report.md``."""
+    table = _table(stats)
+    ratio_lines, ratios = _ratios(stats)
+    lines = [
+        "# Reproduction of Merz (2012), Energy Procedia 24, 44-51, section 5",
+        "",
+        "Run through the FMU co-simulation (`models/systems/floating_vawt` with per-case parameter "
+        "files, master `cosim`, Jacobi coupling).",
+        "",
+        f"- Simulated duration per case: {duration:g} s (statistics and spectra after "
+        f"{settle_time:g} s; {'quick run for CI' if quick else 'full run'}), communication step "
+        f"{step:g} s, 9 cases.",
+        f"- Wind: Mann field (hipersim), 8 m/s, TI 0.2, isotropic (Gamma = 0), L = 36.5 m, "
+        f"seed {seed}; one field for all cases.",
+        "- Rotor: merz2012_130m (20 x 36, Oye dynamic stall); soft-stall generator tuned to the "
+        "rotor's own C_P curve; surge platform 5e6 kg, damping ratio 0.05.",
+        f"- Welch spectra: Hann segments of {segment} samples ({segment * step:g} s), linear "
+        "detrend.",
+        f"- Wall time: {wall_total:.0f} s in all; per case "
+        + ", ".join(f"{k} {v:.0f} s" for k, v in sorted(walls.items()))
+        + ".",
+        "",
+        "## Figures",
+        "",
+        "![Figure 2](figure2_transfer_function.png)",
+        "",
+        "![Figure 4](figure4_spectra.png)",
+        "",
+        "![Figure 5](figure5_surge_spectra.png)",
+        "",
+        "## Means and standard deviations",
+        "",
+        *table,
+        "",
+        "## Ratios",
+        "",
+        *ratio_lines,
+        "",
+        "## The paper's conclusions against these numbers",
+        "",
+        *_conclusions(stats, ratios, spectra, curves, frequency),
+        "",
+        "Figure 2 check: the simulated filter against the closed form, largest difference "
+        + ", ".join(f"{k}: {np.max(np.abs(v[3] - v[2])):.1e}" for k, v in curves.items())
+        + ".",
+        "",
+    ]
+    path.write_text("\n".join(lines))
+    summary = {
+        "duration": duration,
+        "settle_time": settle_time,
+        "seed": seed,
+        "wall_time": wall_total,
+        "cases": {f"{ind}_fn{fn:.2f}": {k: list(v) for k, v in s.items()}
+                  for (ind, fn), s in stats.items()},
+        "figure2_max_difference": {k: float(np.max(np.abs(v[3] - v[2])))
+                                   for k, v in curves.items()},
+    }
+    path.with_name("summary.json").write_text(json.dumps(summary, indent=1))

@@ -1,0 +1,184 @@
+"""``vawt reproduce merz2012 --out DIR [--quick]``: the paper's figures and table, through the FMUs.
+
+Writes ``DIR/report.md`` with Figures 2, 4 and 5 (PNG) and the table of means and standard
+deviations, the ratios quasi-steady/dynamic and constant/dynamic, and how each conclusion of the
+paper is borne out by these numbers.
+"""
+
+import argparse
+import os
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+import numpy as np
+
+from experiments import figures
+from experiments.merz2012 import (
+    FMU_DIR,
+    INDUCTION,
+    LENGTH_SCALE,
+    MEAN_WIND,
+    NATURAL_FREQUENCIES,
+    TURBULENCE_INTENSITY,
+    all_cases,
+    figure2_curves,
+    run_case,
+    spectrum,
+    statistics,
+    write_case_system,
+)
+from experiments.report import write_report
+
+FMUS = ("WindSource", "VawtRotor", "SoftStallGenerator", "SurgePlatform")
+
+
+def _parser():
+    p = argparse.ArgumentParser(prog="vawt reproduce", description=__doc__)
+    p.add_argument("paper", choices=["merz2012"], help="the paper to reproduce")
+    p.add_argument("--out", type=Path, required=True, help="output folder")
+    p.add_argument("--quick", action="store_true", help="short runs (120 s) for CI")
+    p.add_argument("--duration", type=float, help="simulated time per case [s] (1800; quick 120)")
+    p.add_argument("--step-size", type=float, default=0.05, help="communication step [s] (0.05)")
+    p.add_argument("--seed", type=int, default=1, help="seed of the Mann field (1)")
+    p.add_argument(
+        "--jobs",
+        type=int,
+        default=os.cpu_count() or 1,
+        help="cases run in parallel (default: the number of cores)",
+    )
+    return p
+
+
+def _ensure_fmus():
+    if all((FMU_DIR / f"{name}.fmu").is_file() for name in FMUS):
+        return
+    print("building the FMUs (vawt build-fmus) ...", file=sys.stderr)
+    from fmus.build import main as build
+
+    if build([]) != 0:
+        raise SystemExit("vawt reproduce: building the FMUs failed")
+
+
+def _wind(out: Path, duration, seed):
+    from vawt.wind_cli import main as wind
+
+    folder = out / "wind"
+    if (folder / "box.json").is_file():
+        import json
+
+        meta = json.loads((folder / "box.json").read_text())
+        if meta.get("seed") == seed and meta.get("duration", 0) >= duration:
+            return folder / "box.json"
+    code = wind(
+        [
+            "generate",
+            "--mean",
+            str(MEAN_WIND),
+            "--ti",
+            str(TURBULENCE_INTENSITY),
+            "--length-scale",
+            str(LENGTH_SCALE),
+            "--gamma",
+            "0",
+            "--seed",
+            str(seed),
+            "--duration",
+            str(duration),
+            "--rotor",
+            "merz2012_130m",
+            "--out",
+            str(folder),
+        ]
+    )
+    if code != 0:
+        raise SystemExit("vawt reproduce: generating the wind field failed")
+    return folder / "box.json"
+
+
+def _run_all(out, duration, step, box, jobs):
+    from tqdm import tqdm
+
+    cases = all_cases()
+    jobs_args = [(write_case_system(c, out / "cases" / c.name, box), duration, step) for c in cases]
+    results, walls = {}, {}
+    with ProcessPoolExecutor(max_workers=max(1, jobs)) as pool:
+        futures = [pool.submit(run_case, a) for a in jobs_args]
+        for fut in tqdm(
+            as_completed(futures), total=len(futures), desc="cases", unit="case", file=sys.stderr
+        ):
+            name, data, wall = fut.result()
+            results[name], walls[name] = data, wall
+            print(f"  {name}: {duration:g} s simulated in {wall:.1f} s", file=sys.stderr)
+    return {(c.induction, c.natural_frequency): results[c.name] for c in cases}, walls
+
+
+def analyse(runs, step, settle_time, segment):
+    """Spectra and statistics of every run."""
+    spectra, surge, stats = {}, {}, {}
+    for (induction, fn), data in runs.items():
+        keep = data["time"] >= settle_time
+        if fn == NATURAL_FREQUENCIES[0]:
+            spectra[induction] = {
+                key: spectrum(data[key][keep], step, segment)
+                for key in (
+                    "VawtRotor.induced_velocity_probe",
+                    "VawtRotor.thrust",
+                    "VawtRotor.aero_torque",
+                )
+            }
+        surge[(induction, fn)] = spectrum(data["SurgePlatform.surge_position"][keep], step, segment)
+        stats[(induction, fn)] = statistics(data, settle_time)
+    return spectra, surge, stats
+
+
+def main(argv=None) -> int:
+    """Run the reproduction and write the report."""
+    args = _parser().parse_args(argv)
+    duration = args.duration or (120.0 if args.quick else 1800.0)
+    settle_time = 30.0 if args.quick else 120.0  # discard the start from zero induction
+    if duration <= settle_time + 60:
+        print(f"vawt reproduce: --duration must exceed {settle_time + 60:g} s", file=sys.stderr)
+        return 2
+    out = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    _ensure_fmus()
+    box = _wind(out, duration, args.seed)
+    runs, walls = _run_all(out, duration, args.step_size, box, args.jobs)
+    samples = int(round((duration - settle_time) / args.step_size))
+    segment = 1 << int(np.log2(max(samples // 4, 64)))  # >= 4 Welch segments
+    spectra, surge, stats = analyse(runs, args.step_size, settle_time, segment)
+    probe_a = stats[("dynamic", NATURAL_FREQUENCIES[0])]["induction_factor"][0]
+    frequency = np.logspace(-3, 0, 25)
+    curves = figure2_curves(
+        frequency,
+        [
+            ("100 m example (R 50 m, 8 m/s, a 0.20)", 50.0, 8.0, 0.2),
+            (f"130 m rotor (R 65 m, 8 m/s, a {probe_a:.2f})", 65.0, MEAN_WIND, probe_a),
+        ],
+    )
+    figures.figure2(out / "figure2_transfer_function.png", frequency, curves)
+    figures.figure4(out / "figure4_spectra.png", spectra)
+    figures.figure5(out / "figure5_surge_spectra.png", surge)
+    write_report(
+        out / "report.md",
+        stats=stats,
+        spectra=spectra,
+        curves=curves,
+        frequency=frequency,
+        duration=duration,
+        settle_time=settle_time,
+        step=args.step_size,
+        seed=args.seed,
+        walls=walls,
+        wall_total=time.perf_counter() - start,
+        segment=segment,
+        quick=args.quick,
+    )
+    print(f"report: {out / 'report.md'}", file=sys.stderr)
+    return 0
+
+
+__all__ = ["main", "INDUCTION"]
