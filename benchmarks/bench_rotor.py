@@ -13,6 +13,7 @@ import numpy as np
 
 from vawt.rotor import build_rotor, initial_state, step
 from vawt.turbine_files import load_turbine
+from vawt.turbulence import uniform_box
 
 OMEGA = 33.6 * 2 * np.pi / 60  # Sandia 17 m operating speed [rad/s]
 
@@ -51,6 +52,14 @@ def main():
     )
     print(
         f"Sandia 17 m 20x36 dt=0.01 s:       {0.01 / t20:8.1f} simulated s per wall s (goal >= 30)"
+    )
+    # Sampling a turbulence box at the surface elements each step (the values do not matter for
+    # the cost: a zero box of the size a generated one would have).
+    box = uniform_box(1024, 16, 16, 2.0, 1.5, 1.5, 8.0, y0=-11.25, z0=1.75)
+    tbox = time_steps(20, 36, args.steps, field=box)
+    print(
+        f"rotor step 20x36 in a Mann box:    {tbox * 1e6:8.1f} us  "
+        f"(+{(tbox / t20 - 1) * 100:.0f} % for sampling the box; goal < 30 %)"
     )
 
 
