@@ -1,0 +1,18 @@
+"""cosim: a co-simulation master for FMI 2.0 co-simulation FMUs described in SSP 1.0.
+
+It knows FMUs only (it never imports the ``vawt`` physics package), so any FMU with the right
+variable names can replace ours.  Entry points:
+
+* :func:`cosim.master.run_system` -- run a ``.ssd`` / folder / ``.ssp`` and return
+  :class:`cosim.recorder.Results`;
+* :func:`cosim.cli.main` -- ``vawt run SYSTEM ...``;
+* :mod:`cosim.thirdparty` -- the same description in libcosim and Ecos, for comparison.
+
+Modules: ``ssp`` (read and check SSP), ``checks`` (check against the FMUs' model descriptions),
+``fmu`` (one FMU instance through fmpy), ``master`` (the algorithm), ``recorder`` (results, CSV),
+``plots`` (time series, Welch spectra), ``progress``, ``errors``.
+"""
+
+from cosim.errors import CosimError, SystemDescriptionError
+
+__all__ = ["CosimError", "SystemDescriptionError"]

@@ -1,0 +1,86 @@
+"""``vawt run``: run an SSP system description with the co-simulation master.
+
+Writes ``OUT/results.csv`` (columns ``time`` and ``Component.variable``) and, unless
+``--no-plots``, ``OUT/time_series.png`` and ``OUT/spectra.png``.  Exit status: 0 on success,
+1 when an FMU failed during the run (the rows recorded so far are still written), 2 for invalid
+input (reported before anything runs).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from cosim.errors import CosimError, SystemDescriptionError
+from cosim.master import run_system
+from cosim.plots import write_plots
+
+RESULTS_FILE = "results.csv"
+
+
+def _names(text: str | None) -> list[str] | None:
+    if text is None:
+        return None
+    return [t.strip() for t in text.split(",") if t.strip()]
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="vawt run", description="Run an SSP system description with the co-simulation "
+        "master; write OUT/results.csv and plots. Exit status 0 done, 1 an FMU failed (rows so "
+        "far written), 2 invalid input.")
+    p.add_argument("system", help="a .ssd file, a folder holding SystemStructure.ssd, or a .ssp")
+    p.add_argument("--stop-time", type=float, default=None,
+                   help="[s]; default the .ssd's DefaultExperiment stopTime")
+    p.add_argument("--step-size", type=float, default=None,
+                   help="communication step [s]; default the .ssd's osp:FixedStepAlgorithm")
+    p.add_argument("--start-time", type=float, default=None, help="[s]; default the .ssd's")
+    p.add_argument("--method", choices=("jacobi", "gauss-seidel"), default="jacobi",
+                   help="coupling scheme (default jacobi)")
+    p.add_argument("--order", default=None,
+                   help="Gauss-Seidel order, comma-separated component names; default .ssd order")
+    p.add_argument("--out", default="results", help="output folder (default results)")
+    p.add_argument("--signals", default=None,
+                   help="comma-separated Component.variable to record; default every output")
+    p.add_argument("--plot-transient", type=float, default=0.0,
+                   help="initial time [s] left out of the spectra (default 0)")
+    p.add_argument("--no-plots", action="store_true", help="write the CSV only")
+    p.add_argument("--no-progress", action="store_true", help="no progress report on stderr")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run ``vawt run`` with the arguments ``argv`` (without the program and command names).
+
+    Returns
+    -------
+    int
+        Exit status: 0 success, 1 an FMU failed (partial results written), 2 invalid input.
+    """
+    args = _parser().parse_args(argv)
+    out = Path(args.out)
+    csv_path = out / RESULTS_FILE
+    try:
+        results = run_system(args.system, args.stop_time, args.step_size, args.method,
+                             _names(args.signals), not args.no_progress, order=_names(args.order),
+                             start_time=args.start_time, csv_path=csv_path)
+    except SystemDescriptionError as err:
+        print(f"vawt run: invalid input: {err}", file=sys.stderr)
+        return 2
+    except CosimError as err:
+        print(f"vawt run: {err}", file=sys.stderr)
+        if err.results is not None:
+            print(f"vawt run: {len(err.results.time)} rows recorded up to the failure written "
+                  f"to {csv_path}", file=sys.stderr)
+        return 1
+    written = [csv_path]
+    if not args.no_plots:
+        written += write_plots(results, out, transient=args.plot_transient)
+    for path in written:
+        print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,50 @@
+"""``vawt run`` (cosim.cli.main): CSV columns and values, plots, options."""
+
+from __future__ import annotations
+
+import numpy as np
+from cosim_helpers import decay_gain_loop
+
+from cosim.cli import main
+from cosim.master import run_system
+from cosim.recorder import Results
+
+
+def test_run_writes_csv_and_plots(fmus, tmp_path, capsys):
+    path = decay_gain_loop(fmus, tmp_path / "loop", stop=2.0, step=0.1)
+    out = tmp_path / "results"
+    assert main([str(path), "--out", str(out), "--no-progress"]) == 0
+    header = (out / "results.csv").read_text().splitlines()[0]
+    assert header == "time,Decay.x,Decay.clock,Gain.y"
+    written = Results.from_csv(out / "results.csv")
+    expected = run_system(path, progress=False)
+    assert np.array_equal(written.time, expected.time)
+    for name in expected.names():  # 17 significant digits: exact round trip
+        assert np.array_equal(written[name], expected[name])
+    for png in ("time_series.png", "spectra.png"):
+        assert (out / png).stat().st_size > 1000
+    assert "results.csv" in capsys.readouterr().out
+
+
+def test_options(fmus, tmp_path):
+    path = decay_gain_loop(fmus, tmp_path / "loop", stop=2.0, step=0.1)
+    out = tmp_path / "gs"
+    argv = [str(path), "--out", str(out), "--no-plots", "--no-progress", "--method",
+            "gauss-seidel", "--order", "Gain,Decay", "--signals", "Gain.y,Decay.u",
+            "--stop-time", "1.0", "--step-size", "0.05"]
+    assert main(argv) == 0
+    written = Results.from_csv(out / "results.csv")
+    expected = run_system(path, 1.0, 0.05, "gauss-seidel", ["Gain.y", "Decay.u"], False,
+                          order=["Gain", "Decay"])
+    assert written.names() == ["Gain.y", "Decay.u"]
+    assert len(written.time) == 21
+    for name in written.names():
+        assert np.array_equal(written[name], expected[name])
+    assert not (out / "time_series.png").exists()
+
+
+def test_progress_lines_without_terminal(fmus, tmp_path, capsys):
+    path = decay_gain_loop(fmus, tmp_path / "loop", stop=2.0, step=0.1)
+    assert main([str(path), "--out", str(tmp_path / "o"), "--no-plots"]) == 0
+    lines = [x for x in capsys.readouterr().err.splitlines() if x.startswith("cosim: t =")]
+    assert len(lines) == 10 and lines[-1].startswith("cosim: t = 2 s of 2 s (100 %)")

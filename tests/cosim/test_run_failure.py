@@ -1,0 +1,75 @@
+"""An FMU failing mid-run: a clear CosimError, and the results up to the failure are kept."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from cosim_helpers import Comp, write_system
+
+from cosim.cli import main
+from cosim.errors import CosimError
+from cosim.master import run_system
+from cosim.recorder import Results
+
+H, FAIL_AT = 0.1, 0.5
+
+
+def system(fmus, folder, failure="discard"):
+    """Decay.x -> Failing.u; Failing fails on the step starting at 0.5 s."""
+    decay = Comp("Decay", fmus["CosimTestDecay"], {"x": ("output", "Real")},
+                 {"initial_state": 3.0})
+    failing = Comp("Failing", fmus["CosimTestFailing"],
+                   {"u": ("input", "Real"), "y": ("output", "Real")},
+                   {"fail_time": FAIL_AT, "failure": failure})
+    return write_system(folder, [decay, failing], [("Decay.x", "Failing.u")], 1.0, H)
+
+
+def test_error_names_component_time_and_fmu_message(fmus, tmp_path):
+    csv = tmp_path / "out" / "results.csv"
+    with pytest.raises(CosimError) as info:
+        run_system(system(fmus, tmp_path), progress=False, csv_path=csv)
+    err = info.value
+    text = str(err)
+    assert err.component == "Failing" and err.time == FAIL_AT
+    assert "component Failing failed at t = 0.5 s" in text
+    assert "fmi2DoStep returned fmi2Discard" in text
+    assert "pump cavitation: cannot step from t=0.5" in text  # the FMU's own log message
+    assert any("pump cavitation" in m for m in err.messages)
+    # rows 0, 0.1, ..., 0.5 were recorded; the failing step produced none
+    assert not err.results.complete
+    assert np.array_equal(err.results.time, np.arange(6) * H)
+    written = Results.from_csv(csv)
+    assert np.array_equal(written.time, err.results.time)
+    assert np.array_equal(written["Failing.y"], err.results["Failing.y"])
+    # Failing copies its input: y at 0.1 s is Decay's initial state
+    assert written["Failing.y"][1] == 3.0
+
+
+def test_exception_in_slave(fmus, tmp_path):
+    """An exception in the slave's do_step reaches the master as an error status."""
+    with pytest.raises(CosimError) as info:
+        run_system(system(fmus, tmp_path, "exception"), progress=False)
+    assert info.value.component == "Failing" and info.value.time == FAIL_AT
+    assert "fmi2DoStep returned fmi2" in str(info.value)
+    assert len(info.value.results.time) == 6
+
+
+def test_cli_writes_partial_results_and_fails(fmus, tmp_path, capsys):
+    out = tmp_path / "out"
+    status = main([str(system(fmus, tmp_path / "system")), "--out", str(out), "--no-progress"])
+    assert status == 1
+    err = capsys.readouterr().err
+    assert "component Failing failed at t = 0.5 s" in err and "pump cavitation" in err
+    written = Results.from_csv(out / "results.csv")
+    assert np.array_equal(written.time, np.arange(6) * H)
+    assert not (out / "time_series.png").exists()  # no plots of a failed run
+
+
+def test_run_after_failure_is_clean(fmus, tmp_path):
+    """Instances of a failed run are released: the same system runs again in this process,
+    and then completes when the failure lies beyond the stop time."""
+    path = system(fmus, tmp_path)
+    with pytest.raises(CosimError):
+        run_system(path, progress=False)
+    results = run_system(path, stop_time=0.5, progress=False)
+    assert results.complete and results.time[-1] == 0.5
