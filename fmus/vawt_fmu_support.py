@@ -214,6 +214,33 @@ def bundled(resources, name):
 # ---------------------------------------------------------------------------------------------
 
 
+class InitialOutput:
+    """An output that reads as a parameter's value until the slave is initialised.
+
+    A master exchanges values in initialization mode, before the slaves compute anything
+    (ours, libcosim and Ecos do; Ecos sets the parameters only after fmi2EnterInitializationMode).
+    An output that parameters alone determine (the generator's ``rotor_speed`` is its
+    ``initial_rotor_speed``) then hands the neighbours their real start value, whenever the
+    parameter was set: the rotor settles at the generator's initial speed, not at 0.
+    """
+
+    def __init__(self, parameter):
+        self.parameter = parameter
+
+    def __set_name__(self, owner, name):
+        self.slot = "_value_" + name
+
+    def __get__(self, obj, owner=None):
+        if obj is None:
+            return self
+        if not obj.__dict__.get("_initialized", False):
+            return getattr(obj, self.parameter)
+        return obj.__dict__[self.slot]
+
+    def __set__(self, obj, value):
+        obj.__dict__[self.slot] = value
+
+
 def _pythonfmu_variable(v: Variable):
     variability = Fmi2Variability.fixed if v.causality == "parameter" else (
         Fmi2Variability.continuous if v.kind == "Real" else Fmi2Variability.discrete
@@ -272,9 +299,6 @@ class VawtSlave(Fmi2Slave):
         """Advance over one step and publish the outputs; change nothing if it raises."""
         raise NotImplementedError
 
-    def initial_outputs(self):
-        """Publish the outputs that parameters alone determine (default: none)."""
-
     def check_inputs(self):
         """Raise :class:`VariableError` for a bad input (default: every Real input finite)."""
         for name, unit in self._real_inputs:
@@ -324,14 +348,7 @@ class VawtSlave(Fmi2Slave):
             self._fail(ERROR, self._explain(exc, "setup_experiment"))
 
     def enter_initialization_mode(self):
-        # Outputs that follow from parameters alone are published here, so that a master that
-        # exchanges values in initialization mode (ours, libcosim, Ecos) hands the neighbours
-        # their real start values before they initialise (e.g. the rotor settles at the
-        # generator's initial speed, not at 0).
-        try:
-            self.initial_outputs()
-        except Exception as exc:  # never let an exception reach pythonfmu (it becomes fatal)
-            self._fail(ERROR, self._explain(exc, "enter_initialization_mode"))
+        pass
 
     def exit_initialization_mode(self):
         try:

@@ -10,6 +10,7 @@ The start values of the law's parameters are the ``merz2012_130m`` entry of
 import math
 
 from vawt_fmu_support import (
+    InitialOutput,
     Variable,
     VawtSlave,
     bundled,
@@ -33,6 +34,7 @@ class SoftStallGenerator(VawtSlave):
     description = ("Rigid drivetrain J dOmega/dt = Q_aero - Q_gen(Omega) with a soft-stall "
                    "generator torque law, integrated exactly over each step")
     DEFAULT_EXPERIMENT = (0.0, 60.0, 0.1)
+    rotor_speed = InitialOutput('initial_rotor_speed')  # the parameter's value until initialised
     DOC_EQUATIONS = """
 <p><i>J</i> d&Omega;/d<i>t</i> = <i>Q</i><sub>aero</sub> &minus; <i>Q</i><sub>gen</sub>(&Omega;)
 (D 1), with <code>aero_torque</code> held over the step.</p>
@@ -95,9 +97,6 @@ form. The update is exact to round-off for any step size.</p>
             Variable("electrical_power", "output", "generator_torque * rotor_speed", unit="W",
                      initial_dependencies=law_deps),
         )
-
-    def initial_outputs(self):
-        self.rotor_speed = self.initial_rotor_speed
 
     def initialize(self, start_time):
         core = bundled(self.resources, "vawt.drivetrain")

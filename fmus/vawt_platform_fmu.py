@@ -8,6 +8,7 @@ knows) and advances the state exactly with :func:`vawt.platform.step`.
 import math
 
 from vawt_fmu_support import (
+    InitialOutput,
     Variable,
     VawtSlave,
     bundled,
@@ -26,6 +27,8 @@ class SurgePlatform(VawtSlave):
     description = ("Floating platform in surge: m x'' + c x' + k x = thrust + external_force, "
                    "integrated exactly over each step for a force held over the step")
     DEFAULT_EXPERIMENT = (0.0, 60.0, 0.1)
+    surge_position = InitialOutput('initial_position')  # the parameter's value until initialised
+    surge_velocity = InitialOutput('initial_velocity')  # the parameter's value until initialised
     VARIABLES = (
         Variable("mass", "parameter", "Mass m of the whole structure in surge, > 0", unit="kg",
                  start=5.0e6, minimum=0.0),
@@ -75,10 +78,6 @@ Outputs after a step depend on the inputs only through the state.</p>
         self._platform = None
         self._state = None
         self._force = 0.0
-
-    def initial_outputs(self):
-        self.surge_position = self.initial_position
-        self.surge_velocity = self.initial_velocity
 
     def initialize(self, start_time):
         core = bundled(self.resources, "vawt.platform")

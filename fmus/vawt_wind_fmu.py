@@ -5,7 +5,15 @@ So that a system description runs in any SSP master without a master-side signal
 initialisation).
 """
 
-from vawt_fmu_support import Variable, VariableError, VawtSlave, bundled, check_choice, check_finite
+from vawt_fmu_support import (
+    InitialOutput,
+    Variable,
+    VariableError,
+    VawtSlave,
+    bundled,
+    check_choice,
+    check_finite,
+)
 
 _PARAMETERS = ("mode", "wind_speed_start", "wind_speed_end", "step_time", "csv_file")
 
@@ -13,23 +21,51 @@ _PARAMETERS = ("mode", "wind_speed_start", "wind_speed_end", "step_time", "csv_f
 class WindSource(VawtSlave):
     """Mean wind speed: constant, a step, or a CSV table (linear interpolation)."""
 
-    description = ("Mean wind speed source: constant, a step at step_time, or a table (time, "
-                   "wind_speed) read from a CSV file and linearly interpolated")
+    description = (
+        "Mean wind speed source: constant, a step at step_time, or a table (time, "
+        "wind_speed) read from a CSV file and linearly interpolated"
+    )
     DEFAULT_EXPERIMENT = (0.0, 60.0, 0.1)
+    wind_speed = InitialOutput("wind_speed_start")  # the parameter's value until initialised
     VARIABLES = (
-        Variable("mode", "parameter", "Signal: constant (wind_speed_start), step "
-                 "(wind_speed_start before step_time, wind_speed_end from it) or csv (csv_file)",
-                 kind="String", start="constant"),
-        Variable("wind_speed_start", "parameter", "Wind speed of constant, and before the step",
-                 unit="m/s", start=8.0),
-        Variable("wind_speed_end", "parameter", "Wind speed from step_time on (step)",
-                 unit="m/s", start=10.0),
+        Variable(
+            "mode",
+            "parameter",
+            "Signal: constant (wind_speed_start), step "
+            "(wind_speed_start before step_time, wind_speed_end from it) or csv (csv_file)",
+            kind="String",
+            start="constant",
+        ),
+        Variable(
+            "wind_speed_start",
+            "parameter",
+            "Wind speed of constant, and before the step",
+            unit="m/s",
+            start=8.0,
+        ),
+        Variable(
+            "wind_speed_end",
+            "parameter",
+            "Wind speed from step_time on (step)",
+            unit="m/s",
+            start=10.0,
+        ),
         Variable("step_time", "parameter", "Time of the step (step)", unit="s", start=30.0),
-        Variable("csv_file", "parameter", "CSV file with the columns time [s] and wind_speed "
-                 "[m/s] (csv); outside its times the end values are held", kind="String",
-                 start=""),
-        Variable("wind_speed", "output", "Mean wind speed at the end of the step", unit="m/s",
-                 initial_dependencies=_PARAMETERS),
+        Variable(
+            "csv_file",
+            "parameter",
+            "CSV file with the columns time [s] and wind_speed "
+            "[m/s] (csv); outside its times the end values are held",
+            kind="String",
+            start="",
+        ),
+        Variable(
+            "wind_speed",
+            "output",
+            "Mean wind speed at the end of the step",
+            unit="m/s",
+            initial_dependencies=_PARAMETERS,
+        ),
     )
     DOC_EQUATIONS = """
 <ul>
@@ -51,10 +87,6 @@ after initialisation it is <i>U</i>(<i>t</i><sub>start</sub>).</p>
         self._core = None
         self._signal = None
 
-    def initial_outputs(self):
-        if self.mode in ("constant", "step"):  # a CSV series is read at exit only
-            self.wind_speed = self.wind_speed_start
-
     def initialize(self, start_time):
         core = bundled(self.resources, "vawt.wind_signal")
         check_choice("mode", self.mode, core.MODES)
@@ -65,11 +97,14 @@ after initialisation it is <i>U</i>(<i>t</i><sub>start</sub>).</p>
             try:
                 table = core.load_csv(self.csv_file)
             except ValueError as exc:
-                raise VariableError("csv_file", self.csv_file,
-                                    f"a CSV file with the columns time and wind_speed ({exc})"
-                                    ) from None
-        signal = core.build_signal(self.mode, self.wind_speed_start, self.wind_speed_end,
-                                   self.step_time, table)
+                raise VariableError(
+                    "csv_file",
+                    self.csv_file,
+                    f"a CSV file with the columns time and wind_speed ({exc})",
+                ) from None
+        signal = core.build_signal(
+            self.mode, self.wind_speed_start, self.wind_speed_end, self.step_time, table
+        )
         self._core, self._signal = core, signal
         self.wind_speed = core.wind_speed(signal, start_time)
 
