@@ -106,6 +106,22 @@ def write_case_system(case: Case, folder: Path, turbulence_file: Path) -> Path:
     return folder
 
 
+def load_case(folder: Path, stop_time, step_size):
+    """The recorded signals of an earlier complete run of this case, or None."""
+    path = Path(folder) / "results.csv"
+    if not path.is_file():
+        return None
+    with open(path) as fh:
+        header = fh.readline().strip().split(",")
+    values = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    if values.shape[0] < 2 or values[-1, 0] < stop_time - 0.5 * step_size:
+        return None
+    if abs((values[1, 0] - values[0, 0]) - step_size) > 1e-9 * step_size:
+        return None
+    data = dict(zip(header, values.T, strict=True))
+    return data if set(SIGNALS) <= set(data) else None
+
+
 def run_case(args):
     """Run one case through the master (in a worker process); returns (name, arrays, wall s)."""
     folder, stop_time, step_size = args

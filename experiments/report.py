@@ -84,12 +84,18 @@ def _conclusions(stats, ratios, spectra, curves, frequency):
     )
     tq, tc = ratios[(fn0, "thrust")][:2]
     qq, qc = ratios[(fn0, "aero_torque")][:2]
-    ok = abs(tq - 1) <= SAME and abs(qq - 1) <= SAME
+    little = max(abs(tq - 1), abs(qq - 1), abs(tc - 1), abs(qc - 1))
     lines.append(
-        f"4. *Thrust and torque spectra differ little, least between dynamic and "
-        f"quasi-steady* (section 5.3, Figure 4 right): std ratios quasi-steady/dynamic "
-        f"{tq:.3f} (thrust) and {qq:.3f} (torque), constant/dynamic {tc:.3f} and {qc:.3f}: "
-        f"{_verdict(ok and abs(tc - 1) + abs(qc - 1) >= abs(tq - 1) + abs(qq - 1))}."
+        f"4. *Thrust and torque spectra differ little between the cases* (section 5.3, "
+        f"Figure 4 right): std ratios quasi-steady/dynamic {tq:.3f} (thrust) and {qq:.3f} "
+        f"(torque), constant/dynamic {tc:.3f} and {qc:.3f}, all within {little:.1%} of 1: "
+        f"{_verdict(little <= SAME)} (within {SAME:.0%})."
+    )
+    closer = abs(tq - 1) + abs(qq - 1) <= abs(tc - 1) + abs(qc - 1)
+    lines.append(
+        f"5. *... especially between dynamic and quasi-steady*: the summed deviation of the "
+        f"two std ratios from 1 is {abs(tq - 1) + abs(qq - 1):.3f} for quasi-steady and "
+        f"{abs(tc - 1) + abs(qc - 1):.3f} for constant: {_verdict(closer)}."
     )
     parts, ok_all, larger = [], True, True
     for fn in NATURAL_FREQUENCIES:
@@ -98,11 +104,15 @@ def _conclusions(stats, ratios, spectra, curves, frequency):
         ok_all &= abs(q - 1) <= SAME
         larger &= abs(c - 1) >= abs(q - 1)
     lines.append(
-        "5. *Quasi-steady induction has little effect on the platform response; constant "
-        "induction a larger one* (section 5.3, Figure 5, and section 6): surge std ratios "
-        "quasi-steady/dynamic and constant/dynamic " + "; ".join(parts) + ": "
-        f"{_verdict(ok_all)} for quasi-steady (within {SAME:.0%}); constant differs more "
-        f"at every frequency: {_verdict(larger)}."
+        "6. *Quasi-steady induction has little effect on the platform response* (section 5.3, "
+        "Figure 5, and section 6): surge std ratios quasi-steady/dynamic and constant/dynamic "
+        + "; ".join(parts)
+        + f": {_verdict(ok_all)} (within {SAME:.0%} at every natural frequency)."
+    )
+    lines.append(
+        "7. *Constant induction has a larger effect, and is not recommended*: constant induction "
+        "moves the surge std further from the dynamic result than quasi-steady at every natural "
+        f"frequency: {_verdict(larger)}."
     )
     return lines
 
@@ -141,8 +151,11 @@ def write_report(
         "rotor's own C_P curve; surge platform 5e6 kg, damping ratio 0.05.",
         f"- Welch spectra: Hann segments of {segment} samples ({segment * step:g} s), linear "
         "detrend.",
-        f"- Wall time: {wall_total:.0f} s in all; per case "
-        + ", ".join(f"{k} {v:.0f} s" for k, v in sorted(walls.items()))
+        f"- Wall time of this invocation: {wall_total:.0f} s in all; per case "
+        + ", ".join(
+            f"{k} {v:.0f} s" if v else f"{k} reused from an earlier run"
+            for k, v in sorted(walls.items())
+        )
         + ".",
         "",
         "## Figures",
@@ -176,9 +189,12 @@ def write_report(
         "settle_time": settle_time,
         "seed": seed,
         "wall_time": wall_total,
-        "cases": {f"{ind}_fn{fn:.2f}": {k: list(v) for k, v in s.items()}
-                  for (ind, fn), s in stats.items()},
-        "figure2_max_difference": {k: float(np.max(np.abs(v[3] - v[2])))
-                                   for k, v in curves.items()},
+        "cases": {
+            f"{ind}_fn{fn:.2f}": {k: list(v) for k, v in s.items()}
+            for (ind, fn), s in stats.items()
+        },
+        "figure2_max_difference": {
+            k: float(np.max(np.abs(v[3] - v[2]))) for k, v in curves.items()
+        },
     }
     path.with_name("summary.json").write_text(json.dumps(summary, indent=1))

@@ -24,6 +24,7 @@ from experiments.merz2012 import (
     TURBULENCE_INTENSITY,
     all_cases,
     figure2_curves,
+    load_case,
     run_case,
     spectrum,
     statistics,
@@ -47,6 +48,12 @@ def _parser():
         type=int,
         default=os.cpu_count() or 1,
         help="cases run in parallel (default: the number of cores)",
+    )
+    p.add_argument(
+        "--reuse",
+        action="store_true",
+        help="take the results of complete earlier runs in DIR/cases instead of running those "
+        "cases again (same duration and step)",
     )
     return p
 
@@ -97,14 +104,21 @@ def _wind(out: Path, duration, seed):
     return folder / "box.json"
 
 
-def _run_all(out, duration, step, box, jobs):
+def _run_all(out, duration, step, box, jobs, reuse=False):
     from tqdm import tqdm
 
     cases = all_cases()
-    jobs_args = [(write_case_system(c, out / "cases" / c.name, box), duration, step) for c in cases]
-    results, walls = {}, {}
+    results, walls, todo = {}, {}, []
+    for case in cases:
+        folder = out / "cases" / case.name
+        earlier = load_case(folder, duration, step) if reuse else None
+        if earlier is not None:
+            results[case.name], walls[case.name] = earlier, 0.0
+            print(f"  {case.name}: earlier results reused", file=sys.stderr)
+        else:
+            todo.append((write_case_system(case, folder, box), duration, step))
     with ProcessPoolExecutor(max_workers=max(1, jobs)) as pool:
-        futures = [pool.submit(run_case, a) for a in jobs_args]
+        futures = [pool.submit(run_case, a) for a in todo]
         for fut in tqdm(
             as_completed(futures), total=len(futures), desc="cases", unit="case", file=sys.stderr
         ):
@@ -146,7 +160,7 @@ def main(argv=None) -> int:
     start = time.perf_counter()
     _ensure_fmus()
     box = _wind(out, duration, args.seed)
-    runs, walls = _run_all(out, duration, args.step_size, box, args.jobs)
+    runs, walls = _run_all(out, duration, args.step_size, box, args.jobs, args.reuse)
     samples = int(round((duration - settle_time) / args.step_size))
     segment = 1 << int(np.log2(max(samples // 4, 64)))  # >= 4 Welch segments
     spectra, surge, stats = analyse(runs, args.step_size, settle_time, segment)
