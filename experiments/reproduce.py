@@ -17,7 +17,6 @@ import numpy as np
 from experiments import figures
 from experiments.merz2012 import (
     FMU_DIR,
-    INDUCTION,
     LENGTH_SCALE,
     MEAN_WIND,
     NATURAL_FREQUENCIES,
@@ -194,5 +193,3 @@ def main(argv=None) -> int:
     print(f"report: {out / 'report.md'}", file=sys.stderr)
     return 0
 
-
-__all__ = ["main", "INDUCTION"]
