@@ -10,7 +10,8 @@ variable names can replace ours.  Entry points:
 
 Modules: ``ssp`` (read and check SSP), ``checks`` (check against the FMUs' model descriptions),
 ``fmu`` (one FMU instance through fmpy), ``master`` (the algorithm), ``recorder`` (results, CSV),
-``plots`` (time series, Welch spectra), ``progress``, ``errors``.
+``plots`` (time series, Welch spectra), ``progress``, ``errors``, ``pythonfmu_exit`` (pythonfmu's
+interpreter state released at exit, before it corrupts the heap).
 """
 
 from cosim.errors import CosimError, SystemDescriptionError

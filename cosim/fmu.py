@@ -34,6 +34,7 @@ from fmpy.fmi2 import (
 )
 from fmpy.logging import addLoggerProxy
 
+from cosim import pythonfmu_exit
 from cosim.errors import CosimError
 
 STATUS = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
@@ -56,6 +57,10 @@ def _log_message(env, instance_name, status, category, message) -> None:
     text = (message or b"").decode("utf-8", "replace")
     box.append((status, f"[{label}] {(category or b'').decode('utf-8', 'replace')}: {text}"))
 
+
+# pythonfmu FMUs without our status shim corrupt the heap at exit unless their interpreter
+# state is released first (cosim/pythonfmu_exit.py).
+pythonfmu_exit.register()
 
 _LOGGER = fmi2CallbackLoggerTYPE(_log_message)
 _ALLOCATE = fmi2CallbackAllocateMemoryTYPE(calloc)

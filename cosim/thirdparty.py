@@ -23,10 +23,14 @@ from pathlib import Path
 
 import numpy as np
 
+from cosim import pythonfmu_exit
 from cosim.checks import Plan, plan_run
 from cosim.errors import CosimError, SystemDescriptionError
 from cosim.recorder import Results
 from cosim.ssp import SSD_FILE_NAME, load_system
+
+# libcosim and Ecos load pythonfmu FMUs into this process too (cosim/pythonfmu_exit.py).
+pythonfmu_exit.register()
 
 NANOSECOND = 1e-9  # libcosim's time unit [s]
 

@@ -29,7 +29,10 @@
  *     releases the control block again and corrupts the heap (seen as "free(): corrupted unsorted
  *     chunks" at exit). The shim keeps itself loaded (RTLD_NODELETE) and registers an exit
  *     handler, which runs before that destructor and calls the library's own
- *     finalizePythonInterpreter() once, while the shared_ptr is still alive.
+ *     finalizePythonInterpreter() once, while the shared_ptr is still alive. (The library would
+ *     stay loaded anyway: glibc never unloads the first copy in a process, which defines
+ *     STB_GNU_UNIQUE symbols. pythonfmu FMUs without this shim are covered in our master by
+ *     cosim/pythonfmu_exit.py.)
  *
  * Everything else is passed through unchanged, so the FMU behaves as pythonfmu's otherwise.
  * The FMI headers are the standard ones (2-clause BSD), e.g. the copy that FMPy ships.
