@@ -3,8 +3,10 @@
 Each model offers the same contract:
 
 - ``parameters(polars, rows_airfoil, reynolds_nominal)`` -> frozen parameters per row,
-- ``initial(shape)`` -> state arrays (separation s, sign-reversal flag),
-- ``update(params, s, flag, alpha, cl_q, tau, dt)`` -> (s, flag, C_L).
+- ``update(params, s, flag, alpha, cl_q, tau, dt)`` -> (s, flag, C_L),
+
+over the state arrays (separation s, sign-reversal flag) that the rotor's state record holds
+(attached flow, s = 0 and flag 0, at the start).
 
 ``oye`` is the modified Oye model of the method's author, with the Kirchhoff relation on the lift
 only; ``none`` is quasi-steady. A Beddoes-Leishman type model (Hansen, Gaunaa & Madsen,

@@ -100,7 +100,6 @@ def settle(
     converged = False
     for rev in range(1, max_revolutions + 1):
         loads = np.empty((n, 2))
-        scale = 0.0
         for k in range(n):
             state, out = step(model, state, dt, wind_speed, rotor_speed)
             loads[k] = out.thrust, out.aero_torque

@@ -93,11 +93,6 @@ class Polar:
             object.__setattr__(self, "_flat", cached)
         return cached
 
-    @property
-    def cl(self) -> np.ndarray:
-        """Lift coefficient on the grid, shape (n_re, n_alpha) [-]."""
-        return self.coefficients[..., 0]
-
 
 def max_drag_coefficient(aspect_ratio: float) -> float:
     """Drag coefficient of a flat plate normal to the flow (R 2.7).

@@ -464,11 +464,6 @@ def step(
     return new_state, out
 
 
-def with_time(state: RotorState, time: float) -> RotorState:
-    """The same state at another time label (e.g. after a settling run)."""
-    return replace(state, time=float(time))
-
-
 def settled_state(model: RotorModel, wind_speed, rotor_speed, revolutions=3.0, azimuth=0.0,
                   time=0.0, steps_per_revolution=None):
     """A state near the periodic equilibrium at constant inputs, to start a run from.
@@ -496,9 +491,9 @@ def settled_state(model: RotorModel, wind_speed, rotor_speed, revolutions=3.0, a
     -------
     RotorState
     """
-    state = initial_state(model, azimuth=azimuth - 2 * np.pi * revolutions, time=0.0)
     if revolutions <= 0 or rotor_speed == 0:
         return initial_state(model, azimuth=azimuth, time=time)
+    state = initial_state(model, azimuth=azimuth - 2 * np.pi * revolutions, time=0.0)
     n_rev = steps_per_revolution or 5 * model.columns
     dt = 2 * np.pi / (abs(rotor_speed) * n_rev)
     fast = replace(model, inflow_time_scale=0.05, field=None)  # uniform wind while settling
