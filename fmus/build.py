@@ -25,6 +25,8 @@ import tempfile
 import zipfile
 from pathlib import Path
 
+import numpy as np
+
 import vawt
 import vawt.paths
 from fmus import documentation
@@ -120,6 +122,7 @@ def _slave_import_path():
 def _stage(stage: Path, with_models: bool) -> list:
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc")
     shutil.copytree(_vawt_sources(), stage / "vawt", ignore=ignore)
+    importlib.import_module(SUPPORT).stamp_sources(stage / "vawt")
     files = [stage / "vawt"]
     if with_models:
         for sub in ("turbines", "airfoils"):
@@ -130,8 +133,37 @@ def _stage(stage: Path, with_models: bool) -> list:
     return files
 
 
-def _rewrite(raw: Path, target: Path, description: bytes, shim: Path | None, name: str):
-    """Copy pythonfmu's archive with the completed description (and the shim)."""
+def _compile_kernels(stage: Path, with_rotor: bool):
+    """Compile the bundled copy's numba kernels into ``stage/vawt/__pycache__``, to ship them.
+
+    The staged copy is run through the calls an FMU makes (a rotor step in uniform wind and in a
+    float32 and a float64 turbulence box, a settled start, a step of zero length), so that the
+    FMU loads the compiled kernels instead of compiling them when it is instantiated.
+    """
+    support = importlib.import_module(SUPPORT)
+    turbulence = support.bundled(str(stage), "vawt.turbulence")
+    zeros = np.zeros((4, 4, 4), dtype=np.float32)
+    boxes = [turbulence.uniform_box(4, 4, 4, 20.0, 20.0, 20.0, 8.0, -30.0, 0.0)]
+    boxes.append(turbulence.TurbulenceBox(*(zeros.astype(float),) * 3, 20.0, 20.0, 20.0, 8.0,
+                                          y0=-30.0, z0=0.0))
+    for box in boxes:
+        turbulence.sample(box, 0.0, 0.0, 30.0, 0.0)
+    if not with_rotor:
+        return
+    rotor = support.bundled(str(stage), "vawt.rotor")
+    turbine = support.bundled(str(stage), "vawt.turbine_files").load_turbine("sandia17m")
+    for field in [None, *boxes]:
+        model = rotor.build_rotor(turbine, rows=4, columns=4, field=field,
+                                  rotor_center_height=30.0)
+        state = rotor.settled_state(model, 8.0, 3.0, revolutions=0.25)
+        for dt in (0.01, 0.0):
+            rotor.step(model, state, dt, 8.0, 3.0)
+
+
+def _rewrite(raw: Path, target: Path, description: bytes, shim: Path | None, name: str,
+             kernels: Path | None = None):
+    """Copy pythonfmu's archive with the completed description (and the shim), adding the
+    compiled kernels of ``kernels`` (a ``__pycache__`` folder, which pythonfmu leaves out)."""
     linux = f"binaries/linux64/{name}.so"
     tmp = target.with_suffix(".fmu.part")
     with zipfile.ZipFile(raw) as src, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as dst:
@@ -144,6 +176,8 @@ def _rewrite(raw: Path, target: Path, description: bytes, shim: Path | None, nam
                 data = shim.read_bytes()
             dst.writestr(item.filename, data)
         dst.writestr("modelDescription.xml", description)
+        for path in sorted(kernels.glob("*.nb[ic]")) if kernels and kernels.is_dir() else []:
+            dst.write(path, f"resources/vawt/__pycache__/{path.name}")
     os.replace(tmp, target)
 
 
@@ -163,6 +197,7 @@ def build_one(name, out_dir, shim: Path | None = None) -> Path:
         slave_class = getattr(module, name)
         slave = slave_class(instance_name="build", resources=str(stage))
         variables = slave.variables()
+        _compile_kernels(stage, with_models)
         docs = tmp / "documentation"
         docs.mkdir()
         (docs / "index.html").write_text(documentation.index_html(
@@ -178,7 +213,7 @@ def build_one(name, out_dir, shim: Path | None = None) -> Path:
         description = complete(xml_text, variables, slave_class.DEFAULT_EXPERIMENT, CAPABILITIES,
                                {"version": vawt.__version__})
         target = out_dir / f"{name}.fmu"
-        _rewrite(Path(raw), target, description, shim, name)
+        _rewrite(Path(raw), target, description, shim, name, stage / "vawt" / "__pycache__")
     return target
 
 

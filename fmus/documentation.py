@@ -113,13 +113,18 @@ VawtRotor, the turbine and airfoil data) is inside resources/.
 Needed from the host environment
 --------------------------------
 * CPython >= 3.11 (built with {major}.{minor}), as a shared library (libpython3.X.so).
-* The Python packages numpy (>= 1.26) and scipy (>= 1.11) importable by that interpreter.
-  Install them with:  python -m pip install "numpy>=1.26" "scipy>=1.11"
+* The Python packages numpy (>= 1.26), scipy (>= 1.11) and numba (>= 0.60) importable by that
+  interpreter. Install them with:
+    python -m pip install "numpy>=1.26" "scipy>=1.11" "numba>=0.60"
+  numba compiles the per-element loops of the rotor and the turbulence sampling. The build
+  ships them compiled (resources/vawt/__pycache__/*.nbi, *.nbc) for the CPU it ran on; on
+  another CPU, or with resources/ read-only, they are compiled when the FMU is first
+  instantiated (a few seconds) and cached by numba.
 
 How to provide it
 -----------------
 * Python hosts (fmpy, libcosimpy, ecospy, a Python master): nothing to do; the FMU uses the
-  host's interpreter, so numpy and scipy must be installed there.
+  host's interpreter, so numpy, scipy and numba must be installed there.
 * Other hosts (a C/C++ tool, OMSimulator, ...): the process must contain libpython and find the
   interpreter's standard library and site-packages:
     - libpython: LD_PRELOAD=<prefix>/lib/libpython3.X.so.1.0, or set VAWT_LIBPYTHON to that file

@@ -145,6 +145,28 @@ def check_choice(name, value, choices):
 _IMPORT_LOCK = threading.RLock()
 #: resources folder (real path) -> {module name: module} of its private vawt copy
 _BUNDLES: dict = {}
+#: Modification time [s since 1970] the build gives the bundled vawt sources. numba keys its
+#: cache of compiled kernels (shipped in resources/vawt/__pycache__) on the source's
+#: (mtime, size); unpacking an FMU sets new mtimes, so they are put back before the import and
+#: the shipped kernels load instead of being compiled again (several seconds).
+SOURCE_MTIME = 946684800  # 2000-01-01 00:00:00 UTC
+
+
+def stamp_sources(folder):
+    """Give every ``*.py`` under ``folder`` the mtime :data:`SOURCE_MTIME` (where allowed).
+
+    A read-only folder is left as it is; numba then compiles the kernels once and caches them
+    in its user-wide cache directory instead.
+    """
+    for top, _, names in os.walk(folder):
+        for name in names:
+            if name.endswith(".py"):
+                path = os.path.join(top, name)
+                try:
+                    if os.stat(path).st_mtime != SOURCE_MTIME:
+                        os.utime(path, (SOURCE_MTIME, SOURCE_MTIME))
+                except OSError:
+                    return
 
 
 def _is_vawt(name):
@@ -187,6 +209,8 @@ def bundled(resources, name):
         bundle = _BUNDLES.get(root)
         if bundle is not None and name in bundle:
             return bundle[name]
+        if bundle is None:
+            stamp_sources(os.path.join(root, "vawt"))
         current = sys.modules.get("vawt")
         if bundle is None and (current is None or _inside(current.__file__, root)):
             # No other vawt in the process (or this very copy): import it as the vawt.

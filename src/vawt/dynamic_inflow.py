@@ -17,12 +17,27 @@ K. O. Merz, Energy Procedia 24 (2012) 44-51, eqs. (3)-(8); H. Snel and J. G. Sch
 ECN-C--94-107 (1995).
 """
 
+import math
+
 import numpy as np
+from numba import float64 as _F8
+from numba import guvectorize, njit, vectorize
 
 #: tau2 / tau1 for r/R = 0.7 (P 7, P 8).
 TAU2_RATIO = 0.263
 #: Velocity floor [m/s] in the time constants, as the author's SMALLV.
 SMALL_VELOCITY = 0.1
+
+
+@njit(cache=True, error_model="numpy")
+def tau1_element(radius, incoming_speed, quasi_steady_speed, scale):
+    """tau1 of the TUDk model at one surface element [s] (P 5-6); tau2 = 0.263 tau1 (P 8)."""
+    v0 = max(incoming_speed, SMALL_VELOCITY)
+    a = min(quasi_steady_speed / v0, 0.5)  # (P 6)
+    return scale * 1.1 / (1.0 - 1.3 * a) * radius / v0  # (P 5)
+
+
+_tau1 = vectorize([_F8(_F8, _F8, _F8, _F8)], cache=True)(tau1_element.py_func)
 
 
 def time_constants(radius, incoming_speed, quasi_steady_speed, scale=1.0):
@@ -44,10 +59,44 @@ def time_constants(radius, incoming_speed, quasi_steady_speed, scale=1.0):
     tuple of numpy.ndarray
         (tau1, tau2) [s].
     """
-    v0 = np.maximum(incoming_speed, SMALL_VELOCITY)
-    a = np.minimum(quasi_steady_speed / v0, 0.5)  # (P 6)
-    tau1 = scale * 1.1 / (1.0 - 1.3 * a) * radius / v0  # (P 5)
+    tau1 = _tau1(radius, incoming_speed, quasi_steady_speed, scale)
     return tau1, TAU2_RATIO * tau1  # (P 8)
+
+
+@njit(cache=True, error_model="numpy")
+def filter_weights(tau1, tau2, dt):
+    """Per-element constants of the exact update over dt: (r1, r2, e1, e2, g).
+
+    r = tau / dt, e = exp(-dt / tau), g = tau1 / (tau1 - tau2) (see :func:`filter_element`).
+    """
+    r1, r2 = tau1 / dt, tau2 / dt
+    return r1, r2, math.exp(-1.0 / r1), math.exp(-1.0 / r2), tau1 / (tau1 - tau2)
+
+
+@njit(cache=True, error_model="numpy")
+def filter_element(v_int, v, vq_start, vq_end, r1, r2, e1, e2, g):
+    """One component of :func:`update`, given :func:`filter_weights`; returns (v', v)."""
+    # With q0 = vq_start, q1 = vq_end and y = v' - 0.6 v_q, tau1 y' + y = 0.4 v_q(t) gives
+    #   y(t) = 0.4 v_q(t) - 0.4 (q1 - q0) r1 + C e^(-t/tau1),  C = v'_0 - q0 + 0.4 (q1 - q0) r1;
+    # then v' = A + B t + C e^(-t/tau1) with A = q0 - 0.4 (q1 - q0) r1, B = (q1 - q0)/dt, and
+    # tau2 v' + v = v' gives v(t) = A + B (t - tau2) + D e^(-t/tau1) + E e^(-t/tau2),
+    # D = C tau1/(tau1 - tau2), E = v_0 - A + B tau2 - D.
+    dq = vq_end - vq_start
+    c = v_int - vq_start + 0.4 * r1 * dq
+    a0 = vq_start - 0.4 * r1 * dq
+    v_int_end = vq_end - 0.4 * r1 * dq + c * e1
+    v_end = a0 * (1.0 - e2) + dq * (1.0 - r2 * (1.0 - e2)) + c * (g * (e1 - e2)) + v * e2
+    return v_int_end, v_end
+
+
+@guvectorize(
+    [(_F8, _F8, _F8, _F8, _F8, _F8, _F8, _F8[:], _F8[:])],
+    "(),(),(),(),(),(),()->(),()",
+    cache=True,
+)
+def _update_ufunc(v_int, v, vq_start, vq_end, tau1, tau2, dt, v_int_out, v_out):
+    r1, r2, e1, e2, g = filter_weights(tau1, tau2, dt)
+    v_int_out[0], v_out[0] = filter_element(v_int, v, vq_start, vq_end, r1, r2, e1, e2, g)
 
 
 def update(v_int, v, vq_start, vq_end, tau1, tau2, dt):
@@ -69,24 +118,9 @@ def update(v_int, v, vq_start, vq_end, tau1, tau2, dt):
     Returns
     -------
     tuple of numpy.ndarray
-        (v', v) at the end of the step.
+        (v', v) at the end of the step, element by element (:func:`filter_element`).
     """
-    # Closed form written as combinations of the four input vectors with per-element weights,
-    # so that the work on the 3-component arrays stays small. With r = tau/dt,
-    # q0 = vq_start, q1 = vq_end and y = v' - 0.6 v_q, tau1 y' + y = 0.4 v_q(t) gives
-    #   y(t) = 0.4 v_q(t) - 0.4 (q1 - q0) r1 + C e^(-t/tau1),  C = v'_0 - q0 + 0.4 (q1 - q0) r1;
-    # then v' = A + B t + C e^(-t/tau1) with A = q0 - 0.4 (q1 - q0) r1, B = (q1 - q0)/dt, and
-    # tau2 v' + v = v' gives v(t) = A + B (t - tau2) + D e^(-t/tau1) + E e^(-t/tau2),
-    # D = C tau1/(tau1 - tau2), E = v_0 - A + B tau2 - D.
-    r1, r2 = tau1 / dt, tau2 / dt
-    e1, e2 = np.exp(-1.0 / r1), np.exp(-1.0 / r2)
-    g = tau1 / (tau1 - tau2)
-    dq = vq_end - vq_start
-    c = v_int - vq_start + 0.4 * r1 * dq
-    a0 = vq_start - 0.4 * r1 * dq
-    v_int_end = vq_end - 0.4 * r1 * dq + c * e1
-    v_end = a0 * (1.0 - e2) + dq * (1.0 - r2 * (1.0 - e2)) + c * (g * (e1 - e2)) + v * e2
-    return v_int_end, v_end
+    return _update_ufunc(v_int, v, vq_start, vq_end, tau1, tau2, dt)
 
 
 def transfer_function(frequency, tau1, tau2):

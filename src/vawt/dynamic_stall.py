@@ -18,9 +18,12 @@ K. O. Merz, Rev B report [R], section 2.2, eqs. (2.14)-(2.21); M. O. L. Hansen, 
 Wind Turbines, 2nd ed. (2008), p. 96.
 """
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import float64 as _F8
+from numba import guvectorize, int8, njit, vectorize
 
 from vawt.polars import ALPHA_GRID, Polar, lookup
 
@@ -49,25 +52,40 @@ class OyeParameters:
     alpha_fs: np.ndarray
 
 
-def kirchhoff_lift(slope, alpha, alpha_zero, s):
+def _kirchhoff_lift(slope, alpha, alpha_zero, s):
     """C_L = 1/4 (dC_L/da)_a (alpha - alpha_z) (1 + sqrt(1 - |s|))^2 (R 2.14)."""
-    return 0.25 * slope * (alpha - alpha_zero) * (1.0 + np.sqrt(1.0 - np.abs(s))) ** 2
+    return 0.25 * slope * (alpha - alpha_zero) * (1.0 + math.sqrt(1.0 - abs(s))) ** 2
 
 
-def quasi_steady_separation(cl_q, alpha, alpha_zero, slope, alpha_fs_pos, alpha_fs_neg):
+def _quasi_steady_separation(cl_q, alpha, alpha_zero, slope, alpha_fs_pos, alpha_fs_neg):
     """Invert the Kirchhoff relation for s_q in [-1, 1] (R 2.19).
 
     s_q = sign(alpha - alpha_z) (1 - (2 sqrt(C_Lq / ((dC_L/da)_a (alpha - alpha_z))) - 1)^2),
     with the ratio held in [1/4, 1] (so |s_q| in [0, 1]) and s_q = +-1 beyond alpha_FS.
     """
+    if alpha > alpha_fs_pos:
+        return 1.0
+    if alpha < alpha_fs_neg:
+        return -1.0
     d = alpha - alpha_zero
     # cl_q / (slope d) without a division by zero: at d = 0 the ratio is 1 (attached); the
     # 1e-12 changes the ratio by < 1e-10 relative for |d| > 1e-2 rad.
     tiny = 1e-12
-    ratio = np.minimum(np.maximum((cl_q * d + tiny) / (slope * d * d + tiny), 0.25), 1.0)
-    s_q = np.sign(d) * (1.0 - (2.0 * np.sqrt(ratio) - 1.0) ** 2)  # (R 2.19)
-    s_q = np.where(alpha > alpha_fs_pos, 1.0, s_q)
-    return np.where(alpha < alpha_fs_neg, -1.0, s_q)
+    ratio = min(max((cl_q * d + tiny) / (slope * d * d + tiny), 0.25), 1.0)
+    s_q = 1.0 - (2.0 * math.sqrt(ratio) - 1.0) ** 2  # (R 2.19)
+    return s_q if d > 0.0 else (-s_q if d < 0.0 else 0.0 * s_q)
+
+
+# One definition of each equation: compiled (numba) for the per-element loops of the rotor, and
+# as NumPy ufuncs (any shape, broadcasting) for everything else.
+kirchhoff_lift_element = njit(cache=True, error_model="numpy")(_kirchhoff_lift)
+quasi_steady_separation_element = njit(cache=True, error_model="numpy")(
+    _quasi_steady_separation
+)
+kirchhoff_lift = vectorize([_F8(_F8, _F8, _F8, _F8)], cache=True)(_kirchhoff_lift)
+quasi_steady_separation = vectorize([_F8(_F8, _F8, _F8, _F8, _F8, _F8)], cache=True)(
+    _quasi_steady_separation
+)
 
 
 def _row_parameters(polar: Polar, reynolds: float):
@@ -125,6 +143,49 @@ def oye_parameters(polars, row_airfoil, reynolds_nominal) -> OyeParameters:
     return OyeParameters(alpha_zero=alpha_zero, slope=slope, alpha_fs=alpha_fs)
 
 
+@njit(cache=True, error_model="numpy")
+def oye_element(s, flag, alpha, cl_q, tau, dt, alpha_zero, slope_pos, slope_neg, fs_pos, fs_neg):
+    """One blade element of :func:`oye_update` (R 2.2); the per-row constants unpacked.
+
+    Returns
+    -------
+    tuple
+        (s, flag, C_L) at the end of the step.
+    """
+    d = alpha - alpha_zero
+    slope = slope_pos if d > 0.0 else slope_neg
+    s_q = quasi_steady_separation_element(cl_q, alpha, alpha_zero, slope, fs_pos, fs_neg)
+    s = s_q + (s - s_q) * math.exp(-dt / tau)  # (R 2.20)
+    # (R 2.2.3) sign reversal: flag (= sign of s) while alpha - alpha_z and s have opposite
+    # signs; once they agree again the flag clears, and if s got there by crossing zero (the
+    # flag is then minus the new sign of s) it jumps to s_q.
+    sign_s = 1 if s > 0.0 else (-1 if s < 0.0 else 0)
+    relation = (1 if d > 0.0 else (-1 if d < 0.0 else 0)) * sign_s
+    if relation > 0:
+        if flag == -sign_s:
+            s = s_q
+        flag = 0
+    elif relation < 0:
+        flag = sign_s
+    if flag != 0 or abs(alpha) > 0.5 * np.pi or cl_q * alpha < 0.0:
+        return s, flag, cl_q  # deep stall, a reversal, or lift against alpha: quasi-steady
+    if alpha <= fs_pos and alpha >= fs_neg:
+        return s, flag, kirchhoff_lift_element(slope, alpha, alpha_zero, s)  # (R 2.14)
+    return s, flag, cl_q * (1.0 + math.sqrt(1.0 - abs(s))) ** 2  # beyond alpha_FS: C_Lq boost
+
+
+@guvectorize(
+    [(_F8, int8, _F8, _F8, _F8, _F8, _F8, _F8, _F8, _F8, _F8, _F8[:], int8[:], _F8[:])],
+    "(),(),(),(),(),(),(),(),(),(),()->(),(),()",
+    cache=True,
+)
+def _oye_ufunc(s, flag, alpha, cl_q, tau, dt, az, slope_pos, slope_neg, fs_pos, fs_neg, s_out,
+               flag_out, cl_out):
+    s_out[0], flag_out[0], cl_out[0] = oye_element(
+        s, flag, alpha, cl_q, tau, dt, az, slope_pos, slope_neg, fs_pos, fs_neg
+    )
+
+
 def oye_update(p: OyeParameters, s, flag, alpha, cl_q, tau, dt):
     """Advance the modified Oye model over dt and return the dynamic lift (R 2.2).
 
@@ -157,27 +218,13 @@ def oye_update(p: OyeParameters, s, flag, alpha, cl_q, tau, dt):
     when s has crossed zero it jumps to s_q and the lag resumes. The flag decided in this step
     selects the lift of this step (the author's code uses the previous step's flag), which keeps
     the lift continuous through the switches: a reversal starts near alpha_z, where both curves
-    give C_L = 0, and the jump to s_q lands on the Kirchhoff curve through C_Lq.
+    give C_L = 0, and the jump to s_q lands on the Kirchhoff curve through C_Lq. Element by
+    element, :func:`oye_element` (compiled), broadcast over all blades and elements.
     """
-    d = alpha - p.alpha_zero
-    above = d > 0
-    slope = np.where(above, p.slope[0], p.slope[1])
-    s_q = quasi_steady_separation(cl_q, alpha, p.alpha_zero, slope, p.alpha_fs[0], p.alpha_fs[1])
-    s = s_q + (s - s_q) * np.exp(-dt / tau)  # (R 2.20)
-    # (R 2.2.3) sign reversal: flag (= sign of s) while alpha - alpha_z and s have opposite
-    # signs; once they agree again the flag clears, and if s got there by crossing zero (the
-    # flag is then minus the new sign of s) it jumps to s_q.
-    sign_s = np.sign(s)
-    relation = np.sign(d) * sign_s
-    agree = relation > 0
-    rounded = agree & (flag == -sign_s)
-    flag = np.where(relation < 0, sign_s, np.where(agree, 0.0, flag)).astype(np.int8)
-    s = np.where(rounded, s_q, s)
-    inside = (alpha <= p.alpha_fs[0]) & (alpha >= p.alpha_fs[1])
-    boost = (1.0 + np.sqrt(1.0 - np.abs(s))) ** 2
-    cl = np.where(inside, 0.25 * slope * d, cl_q) * boost  # (R 2.14); beyond alpha_FS: C_Lq boost
-    deep = (np.abs(alpha) > 0.5 * np.pi) | (cl_q * alpha < 0) | (flag != 0)
-    return s, flag, np.where(deep, cl_q, cl)
+    return _oye_ufunc(
+        s, flag, alpha, cl_q, tau, dt, p.alpha_zero, p.slope[0], p.slope[1], p.alpha_fs[0],
+        p.alpha_fs[1],
+    )
 
 
 def none_parameters(polars, row_airfoil, reynolds_nominal):

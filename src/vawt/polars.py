@@ -17,6 +17,7 @@ Turbines - Rev B", NTNU (2011), eqs. (2.7)-(2.13) [R].
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 #: Angle-of-attack grid step of the resampled tables [rad] (0.1 deg).
 ALPHA_STEP = np.pi / 1800.0
@@ -83,15 +84,6 @@ class Polar:
     source: str
     reynolds: np.ndarray
     coefficients: np.ndarray
-
-    @property
-    def flat(self) -> np.ndarray:
-        """The coefficients as (3, n_re * n_alpha), contiguous, for :func:`lookup`."""
-        cached = self.__dict__.get("_flat")
-        if cached is None:
-            cached = np.ascontiguousarray(self.coefficients.reshape(-1, 3).T)
-            object.__setattr__(self, "_flat", cached)
-        return cached
 
 
 def max_drag_coefficient(aspect_ratio: float) -> float:
@@ -220,6 +212,61 @@ def build_polar(name, source, tables, aspect_ratio, extension=None) -> Polar:
     return Polar(name=name, source=source, reynolds=reynolds, coefficients=coeffs)
 
 
+@njit(cache=True, inline="always")
+def lookup_element(coefficients, reynolds_grid, n_re, alpha, reynolds):
+    """(C_L, C_D, C_M) of one section at one angle of attack and Reynolds number.
+
+    Bilinear on :data:`ALPHA_GRID` and the Reynolds numbers of the tables; Reynolds numbers
+    outside the tables use the nearest table (clamped). Compiled (numba) so that the rotor's
+    per-element kernel calls it inline; :func:`lookup` is its array form.
+
+    Parameters
+    ----------
+    coefficients : numpy.ndarray
+        (C_L, C_D, C_M) on the grid, shape (>= n_re, n_alpha, 3) (:attr:`Polar.coefficients`).
+    reynolds_grid : numpy.ndarray
+        Reynolds numbers of the tables, strictly increasing in the first ``n_re`` entries.
+    n_re : int
+        Number of tables (>= 2; :func:`build_polar` duplicates a single table).
+    alpha : float
+        Angle of attack [rad] in [-pi, pi].
+    reynolds : float
+        Reynolds number [-].
+
+    Returns
+    -------
+    tuple of float
+        (C_L, C_D, C_M). A NaN input gives NaN coefficients (never an index out of range).
+    """
+    n_alpha = coefficients.shape[1]
+    fa = (alpha + np.pi) * (1.0 / ALPHA_STEP)
+    # The index is held inside the table (NaN -> 0); the weight keeps fa, so NaN propagates.
+    ia = int(min(fa, n_alpha - 2.0)) if fa > 0.0 else 0
+    wa = fa - ia
+    ir = 0  # bracket: the last table below ``reynolds``, held to [0, n_re - 2] (clamping)
+    while ir < n_re - 2 and reynolds_grid[ir + 1] < reynolds:
+        ir += 1
+    re0 = reynolds_grid[ir]
+    wr = min(max((reynolds - re0) / (reynolds_grid[ir + 1] - re0), 0.0), 1.0)
+    c0, c1 = coefficients[ir], coefficients[ir + 1]
+    lo_l = c0[ia, 0] + wa * (c0[ia + 1, 0] - c0[ia, 0])
+    lo_d = c0[ia, 1] + wa * (c0[ia + 1, 1] - c0[ia, 1])
+    lo_m = c0[ia, 2] + wa * (c0[ia + 1, 2] - c0[ia, 2])
+    hi_l = c1[ia, 0] + wa * (c1[ia + 1, 0] - c1[ia, 0])
+    hi_d = c1[ia, 1] + wa * (c1[ia + 1, 1] - c1[ia, 1])
+    hi_m = c1[ia, 2] + wa * (c1[ia + 1, 2] - c1[ia, 2])
+    return lo_l + wr * (hi_l - lo_l), lo_d + wr * (hi_d - lo_d), lo_m + wr * (hi_m - lo_m)
+
+
+@njit(cache=True)
+def _lookup_flat(coefficients, reynolds_grid, alpha, reynolds, out):
+    n_re = reynolds_grid.size
+    for k in range(alpha.size):
+        out[0, k], out[1, k], out[2, k] = lookup_element(
+            coefficients, reynolds_grid, n_re, alpha[k], reynolds[k]
+        )
+
+
 def lookup(polar: Polar, alpha, reynolds):
     """Coefficients at angles of attack and Reynolds numbers, bilinear, Re clamped to the tables.
 
@@ -230,28 +277,16 @@ def lookup(polar: Polar, alpha, reynolds):
     alpha : numpy.ndarray
         Angle of attack [rad] in [-pi, pi].
     reynolds : numpy.ndarray
-        Reynolds number [-], same shape as ``alpha``; values outside the tables use the
+        Reynolds number [-], broadcastable to ``alpha``; values outside the tables use the
         nearest table (clamped).
 
     Returns
     -------
     numpy.ndarray
-        (C_L, C_D, C_M) stacked on a new first axis, shape ``(3,) + alpha.shape``.
+        (C_L, C_D, C_M) stacked on a new first axis, shape ``(3,) + alpha.shape``
+        (:func:`lookup_element` at every point).
     """
-    n_alpha = ALPHA_GRID.size
-    fa = (np.asarray(alpha) + np.pi) * (1.0 / ALPHA_STEP)
-    ia = np.minimum(fa.astype(np.intp), n_alpha - 2)
-    wa = fa - ia
-    re = polar.reynolds
-    reynolds = np.asarray(reynolds, dtype=float)
-    # np.minimum/np.maximum rather than np.clip: the same result at a fraction of the call cost.
-    ir = np.minimum(np.maximum(np.searchsorted(re, reynolds) - 1, 0), re.size - 2)
-    re0 = re.take(ir)
-    wr = np.minimum(np.maximum((reynolds - re0) / (re.take(ir + 1) - re0), 0.0), 1.0)
-    flat = ir * n_alpha + ia
-    table = polar.flat
-    c00, c01 = table.take(flat, axis=1), table.take(flat + 1, axis=1)
-    c10, c11 = table.take(flat + n_alpha, axis=1), table.take(flat + n_alpha + 1, axis=1)
-    lo = c00 + wa * (c01 - c00)
-    hi = c10 + wa * (c11 - c10)
-    return lo + wr * (hi - lo)
+    a, r = np.broadcast_arrays(np.asarray(alpha, dtype=float), np.asarray(reynolds, dtype=float))
+    out = np.empty((3, a.size))
+    _lookup_flat(polar.coefficients, polar.reynolds, a.ravel(), r.ravel(), out)
+    return out.reshape((3,) + a.shape)

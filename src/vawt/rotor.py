@@ -22,16 +22,14 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from vawt import dynamic_inflow
+from vawt import rotor_kernels
 from vawt.dynamic_stall import MODELS
 from vawt.errors import InputError
 from vawt.geometry import BladeElements, SweptSurface, blade_elements, swept_surface
-from vawt.polars import lookup
+from vawt.rotor_kernels import SMALL_VELOCITY  # noqa: F401 (part of this module's interface)
 from vawt.turbine_files import Turbine, check_columns
 from vawt.wind import incoming_velocity
 
-#: Velocity floor [m/s] of the momentum balance and the stall time constant (author's SMALLV).
-SMALL_VELOCITY = 0.1
 #: Dynamic-stall time constant factor: tau = 3.7 c / |V| (the author's code).
 STALL_TIME_FACTOR = 3.7
 
@@ -56,8 +54,14 @@ class RotorModel:
     field: object
     probe: tuple
     real: np.ndarray
-    groups: tuple
-    # Per-row constants, shape (N_r, 1) or (3, N_r, 1), precomputed for the step.
+    # Polars stacked for the compiled step (vawt.rotor_kernels): coefficients
+    # (n_polar, n_re, n_alpha, 3), Reynolds numbers (n_polar, n_re), tables per polar, polar
+    # of each row.
+    tables: np.ndarray
+    table_reynolds: np.ndarray
+    table_sizes: np.ndarray
+    row_table: np.ndarray
+    # Per-row constants, shape (N_r,) or (3, N_r), precomputed for the step.
     position: np.ndarray
     chord_axis: np.ndarray
     normal_axis: np.ndarray
@@ -68,6 +72,7 @@ class RotorModel:
     tau_factor: np.ndarray
     momentum_factor: np.ndarray
     sampled: np.ndarray
+    sampled_centroid: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -140,8 +145,19 @@ class RotorOutputs:
     blade_force: np.ndarray
 
 
-def _col(v):
-    return np.asarray(v, dtype=float)[:, None]
+def _stacked_polars(turbine: Turbine, row_airfoil):
+    """The turbine's polars as one array for the compiled step, and the polar of each row."""
+    names = list(turbine.polars)
+    polars = [turbine.polars[n] for n in names]
+    n_re = max(p.reynolds.size for p in polars)
+    tables = np.zeros((len(polars), n_re) + polars[0].coefficients.shape[1:])
+    reynolds = np.zeros((len(polars), n_re))
+    for k, p in enumerate(polars):
+        tables[k, : p.reynolds.size] = p.coefficients
+        reynolds[k, : p.reynolds.size] = p.reynolds
+    sizes = np.array([p.reynolds.size for p in polars], dtype=np.int64)
+    rows = np.array([names.index(a) for a in row_airfoil], dtype=np.int64)
+    return tables, reynolds, sizes, rows
 
 
 def _reynolds_note(turbine, blade, rho, mu, wind, omega):
@@ -226,10 +242,8 @@ def build_rotor(
     stall = MODELS[dynamic_stall]
     z = blade.position[:, 2]
     probe_row = int(np.argmin(np.abs(z)))
-    groups = tuple(
-        (turbine.polars[name], np.array([a == name for a in blade.airfoil]))
-        for name in turbine.polars
-    )
+    tables, table_reynolds, table_sizes, row_table = _stacked_polars(turbine, blade.airfoil)
+    sampled = np.setdiff1d(np.arange(columns), surface.partner)  # columns that see V0 itself
     return RotorModel(
         turbine=turbine,
         blade=blade,
@@ -251,17 +265,22 @@ def build_rotor(
         field=field,
         probe=(probe_row, columns // 2 - 1),
         real=np.arange(0, columns, columns // turbine.blades),
-        groups=groups,
-        position=blade.position.T[:, :, None],
-        chord_axis=blade.chord_axis.T[:, :, None],
-        normal_axis=blade.normal_axis.T[:, :, None],
-        span_z=_col(blade.span_axis[:, 2]),
-        reynolds_factor=_col(rho * blade.chord / mu),
-        force_factor=_col(0.5 * rho * blade.chord * blade.length),
-        moment_factor=_col(0.5 * rho * blade.chord**2 * blade.length),
-        tau_factor=_col(STALL_TIME_FACTOR * blade.chord),
-        momentum_factor=(turbine.blades / columns) / (2.0 * rho * surface.area),  # (P 2), f = 1
-        sampled=np.setdiff1d(np.arange(columns), surface.partner),
+        tables=tables,
+        table_reynolds=table_reynolds,
+        table_sizes=table_sizes,
+        row_table=row_table,
+        position=np.ascontiguousarray(blade.position.T),
+        chord_axis=np.ascontiguousarray(blade.chord_axis.T),
+        normal_axis=np.ascontiguousarray(blade.normal_axis.T),
+        span_z=np.ascontiguousarray(blade.span_axis[:, 2]),
+        reynolds_factor=rho * blade.chord / mu,
+        force_factor=0.5 * rho * blade.chord * blade.length,
+        moment_factor=0.5 * rho * blade.chord**2 * blade.length,
+        tau_factor=STALL_TIME_FACTOR * blade.chord,
+        # (P 2) with f = 1, per row
+        momentum_factor=(turbine.blades / columns) / (2.0 * rho * surface.area[:, 0]),
+        sampled=sampled,
+        sampled_centroid=np.ascontiguousarray(surface.centroid[:, :, sampled]),
     )
 
 
@@ -297,59 +316,43 @@ def _incoming(model: RotorModel, state_v, time, wind_speed, surge_position, surg
         v0[0] = wind_speed
     else:
         v0 = np.empty((3, model.rows, model.columns))
-        cols = model.sampled
-        v0[:, :, cols] = incoming_velocity(
+        v0[:, :, model.sampled] = incoming_velocity(
             model.field,
-            surf.centroid[:, :, cols],
+            model.sampled_centroid,
             time,
             wind_speed,
             surge_position,
             model.rotor_center_height,
         )
     v0[0] -= surge_velocity  # the swept surface moves with the platform
-    up = surf.upwind
-    v0[:, :, surf.partner] = v0[:, :, up] + 2.0 * state_v[:, :, up]  # (R 3.2)
+    rotor_kernels.downwind_inflow(v0, state_v, surf.upwind, surf.partner)  # (R 3.2)
     return v0
 
 
-def _coefficients(model: RotorModel, alpha, reynolds):
-    """(C_L, C_D, C_M) per blade element, one look-up per airfoil."""
-    if len(model.groups) == 1:
-        return lookup(model.groups[0][0], alpha, reynolds)
-    c = np.empty((3,) + alpha.shape)
-    for polar, rows in model.groups:
-        c[:, rows] = lookup(polar, alpha[rows], reynolds[rows])
-    return c
-
-
-def _blade_flow(model: RotorModel, u_surface, lo, hi, w, cos_b, sin_b, rotor_speed):
-    """Relative velocity at every blade element in its airfoil axes (PHYSICS 2-3)."""
-    u = (1.0 - w) * u_surface[:, :, lo] + w * u_surface[:, :, hi]
-    ux = cos_b * u[0] + sin_b * u[1]  # to the blade's own frame
-    uy = cos_b * u[1] - sin_b * u[0]
-    p = model.position
-    wx = ux + rotor_speed * p[1]  # minus blade velocity Omega (-offset, r, 0)
-    wy = uy - rotor_speed * p[0]
-    wz = u[2]
-    ca, na = model.chord_axis, model.normal_axis
-    vx = wx * ca[0] + wy * ca[1] + wz * ca[2]
-    vy = wx * na[0] + wy * na[1] + wz * na[2]
-    return vx, vy
-
-
 def quasi_steady_induction(model: RotorModel, force_surface, v0, vi):
-    """Quasi-steady induction in surface coordinates with the bounds of PHYSICS 6 (P 2, R 3.1)."""
-    basis = model.surface.basis
-    f_s = np.einsum("ajrc,jrc->arc", basis, force_surface)
-    v0_s = np.einsum("ajrc,jrc->arc", basis, v0)
-    vi_n = np.einsum("jrc,jrc->rc", basis[2], vi)
-    denom = np.maximum(np.abs(v0_s[2] + vi_n), SMALL_VELOCITY)
-    vq_s = -f_s * (model.momentum_factor / denom)  # (P 2)
-    comp = np.copysign(np.maximum(np.abs(v0_s), SMALL_VELOCITY), v0_s)
-    vq_s = (
-        np.minimum(np.maximum(vq_s / comp, -0.5), 0.0) * comp
-    )  # V_iq,j/V0_s,j in [-0.5, 0] (R 3.1)
-    return np.einsum("ajrc,arc->jrc", basis, vq_s)
+    """Quasi-steady induction in surface coordinates with the bounds of PHYSICS 6 (P 2, R 3.1).
+
+    Parameters
+    ----------
+    model : RotorModel
+    force_surface : numpy.ndarray
+        Blade force assigned to each surface element, rotor frame [N], (3, N_r, N_c).
+    v0, vi : numpy.ndarray
+        Incoming and induced velocity per surface element, rotor frame [m/s], (3, N_r, N_c).
+
+    Returns
+    -------
+    numpy.ndarray
+        V_iq per surface element, rotor frame [m/s], (3, N_r, N_c)
+        (:func:`vawt.rotor_kernels.momentum_element` at each).
+    """
+    return rotor_kernels.quasi_steady_induction(
+        model.surface.basis,
+        np.asarray(force_surface, dtype=float),
+        np.asarray(v0, dtype=float),
+        np.asarray(vi, dtype=float),
+        model.momentum_factor,
+    )
 
 
 def step(
@@ -388,69 +391,32 @@ def step(
     psi0 = state.azimuth + rotor_speed * dt
     vi = state.induced_velocity
     v0 = _incoming(model, vi, time, wind_speed, surge_position, surge_velocity)
-    # Blade b sits between columns lo[b] and hi[b] = lo[b] + 1 with weights 1 - w and w (R 3.4).
+    # Blade b sits between columns (b + k0) mod N_c and the next with weights 1 - w and w (R 3.4).
     frac = (psi0 / dpsi - 0.5) % nc
     k0 = int(frac) % nc
     w = frac - int(frac)
-    cols = np.arange(nc)
-    lo = (cols + k0) % nc
-    hi = (lo + 1) % nc
-    psi_b = psi0 + cols * dpsi
-    cos_b, sin_b = np.cos(psi_b), np.sin(psi_b)
-    vx, vy = _blade_flow(model, v0 + vi, lo, hi, w, cos_b, sin_b, rotor_speed)
-    speed = np.hypot(vx, vy)
-    alpha = np.arctan2(vy, vx)
-    cl_q, cd, cm = _coefficients(model, alpha, speed * model.reynolds_factor)
-    tau = model.tau_factor / np.maximum(speed, SMALL_VELOCITY)
+    vx, vy, speed, alpha, cl_q, cd, cm, tau = rotor_kernels.blade_flow(
+        v0, vi, k0, w, psi0, dpsi, rotor_speed, model.position, model.chord_axis,
+        model.normal_axis, model.reynolds_factor, model.tau_factor, model.tables,
+        model.table_reynolds, model.table_sizes, model.row_table,
+    )
     s, flag, cl = MODELS[model.dynamic_stall].update(
         model.stall_parameters, state.separation, state.stall_flag, alpha, cl_q, tau, dt
     )
-    q = model.force_factor * speed
-    fxa = q * (cd * vx - cl * vy)  # speed^2 (C_D cos a - C_L sin a)
-    fya = q * (cl * vx + cd * vy)  # speed^2 (C_L cos a + C_D sin a)
-    ca, na = model.chord_axis, model.normal_axis
-    f_local = fxa * ca + fya * na  # (3, N_r, N_c) in the blade's own frame
-    # Torque about +Z of the real blades only: (p x F)_z in the blade frame plus the pitching
-    # moment's Z part (the moment acts about the span axis z_a, -M L z_a as the author's code).
-    real = model.real
-    p, fr = model.position, f_local[:, :, real]
-    q_aero = float(
-        np.sum(
-            p[0] * fr[1]
-            - p[1] * fr[0]
-            - model.moment_factor * (speed[:, real] ** 2 * cm[:, real]) * model.span_z
-        )
+    force, thrust, side, q_aero, vq, v_int, v_new = rotor_kernels.loads_and_inflow(
+        vx, vy, speed, cl, cd, cm, k0, w, psi0, dpsi, model.position, model.chord_axis,
+        model.normal_axis, model.span_z, model.force_factor, model.moment_factor,
+        nc // model.blades, model.surface.basis, model.momentum_factor, v0, vi,
+        state.inflow_intermediate, state.quasi_steady_induced_velocity, model.outer_radius,
+        model.inflow_time_scale, float(dt),
     )
-    force = np.stack(
-        [
-            cos_b * f_local[0] - sin_b * f_local[1],
-            sin_b * f_local[0] + cos_b * f_local[1],
-            f_local[2],
-        ]
-    )
-    # Surface element j takes 1 - w of the blade just past it and w of the one before (R 3.4).
-    ahead, behind = (cols - k0) % nc, (cols - k0 - 1) % nc
-    vq = quasi_steady_induction(
-        model, (1.0 - w) * force[:, :, ahead] + w * force[:, :, behind], v0, vi
-    )
-    tau1, tau2 = dynamic_inflow.time_constants(
-        model.outer_radius,
-        np.sqrt(np.einsum("jrc,jrc->rc", v0, v0)),
-        np.sqrt(np.einsum("jrc,jrc->rc", vq, vq)),
-        model.inflow_time_scale,
-    )
-    if dt > 0:
-        v_int, v_new = dynamic_inflow.update(
-            state.inflow_intermediate, vi, state.quasi_steady_induced_velocity, vq, tau1, tau2, dt
-        )
-    else:  # dt = 0: the outputs at the current time (e.g. FMU initialisation), no time passes
-        v_int, v_new = state.inflow_intermediate, vi
     pr, pc = model.probe
-    alpha_probe = (1.0 - w) * alpha[pr, ahead[pc]] + w * alpha[pr, behind[pc]]
+    ahead, behind = (pc - k0) % nc, (pc - k0 - 1) % nc
+    alpha_probe = (1.0 - w) * alpha[pr, ahead] + w * alpha[pr, behind]
     new_state = RotorState(time, psi0, s, flag, v_int, v_new, vq)
     out = RotorOutputs(
-        thrust=float(force[0][:, real].sum()),
-        side_force=float(force[1][:, real].sum()),
+        thrust=thrust,
+        side_force=side,
         aero_torque=q_aero,
         aero_power=q_aero * rotor_speed,
         azimuth=psi0 % (2.0 * np.pi),

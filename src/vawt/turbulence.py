@@ -32,10 +32,12 @@ B. J. Jonkman, "TurbSim User's Guide: Version 1.50", NREL/TP-500-46198 (2009), `
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from numba import njit
 
 #: relative tolerance, in grid cells, for points on the lateral/vertical faces of the box:
 #: coordinates computed in floating point may miss the face by a few ulps.
@@ -138,13 +140,9 @@ class TurbulenceBox:
         for c, key in enumerate("uvw"):
             object.__setattr__(self, key, packed[:nx, :, :, 0, c])
         # sample(): index coordinate f = p * scale + offset for p = (x - U t, y, z)
-        scale = np.array([[-1.0 / self.dx], [1.0 / self.dy], [1.0 / self.dz]])
-        offset = np.array([[0.0], [-self.y0 / self.dy], [-self.z0 / self.dz]])
-        lower = np.array([[-np.inf], [0.0], [0.0]])
-        upper = np.array([[np.inf], [ny - 2.0], [nz - 2.0]])
-        corners = np.array([[di * ny * nz + dj * nz] for di in (0, 1) for dj in (0, 1)])
-        strides = np.array([ny * nz, nz, 1], dtype=np.intp)
-        object.__setattr__(self, "_consts", (scale, offset, lower, upper, corners, strides))
+        scale = np.array([-1.0 / self.dx, 1.0 / self.dy, 1.0 / self.dz])
+        offset = np.array([0.0, -self.y0 / self.dy, -self.z0 / self.dz])
+        object.__setattr__(self, "_consts", (scale, offset))
 
     @property
     def shape(self) -> tuple[int, int, int]:
@@ -242,15 +240,71 @@ def _outside(box: TurbulenceBox, p: np.ndarray) -> ValueError:
     return ValueError(f"turbulence box {name}: " + "; ".join(parts) + " (no extrapolation)")
 
 
+@njit(cache=True, error_model="numpy")
+def _trilinear(rows, shape, scale, offset, x, y, z, out):
+    """Trilinear interpolation at ground-frame points into ``out`` (3, n) [m/s]; False if any
+    point lies outside the box or is not finite (``out`` is then incomplete).
+
+    ``rows`` is the packed box of :class:`TurbulenceBox` (one row per grid point holding the
+    point and the one above it, three components each); ``x`` is already ``x - U t``. The
+    index coordinates are f = p * scale + offset. Compiled (numba): as NumPy array operations
+    the gathers, weights and range checks cost about 40 us per rotor step. Along the wind the
+    cell index wraps (periodic); laterally and vertically it is held to the last cell, so that
+    points on the top faces (and within rounding of the faces) use it.
+    """
+    nx, ny, nz = shape
+    plane = ny * nz
+    tol = _EDGE_TOLERANCE_CELLS
+    for p in range(x.size):
+        fx = x[p] * scale[0] + offset[0]  # index coordinates (s, j, k)   (frozen turbulence)
+        fy = y[p] * scale[1] + offset[1]
+        fz = z[p] * scale[2] + offset[2]
+        if not (
+            -_X_LIMIT_CELLS < fx < _X_LIMIT_CELLS
+            and -tol <= fy <= ny - 1 + tol
+            and -tol <= fz <= nz - 1 + tol
+        ):
+            return False
+        cs = math.floor(fx)
+        cy = min(max(math.floor(fy), 0.0), ny - 2.0)
+        cz = min(max(math.floor(fz), 0.0), nz - 2.0)
+        ws, wy, wz = fx - cs, fy - cy, fz - cz  # weights (1 - w, w): exact grid values at 0, 1
+        base = (int(cs) % nx) * plane + int(cy) * nz + int(cz)
+        for c in range(3):  # one axis at a time: z, y, x
+            v00 = rows[base, c] * (1.0 - wz) + rows[base, 3 + c] * wz
+            v01 = rows[base + nz, c] * (1.0 - wz) + rows[base + nz, 3 + c] * wz
+            v10 = rows[base + plane, c] * (1.0 - wz) + rows[base + plane, 3 + c] * wz
+            v11 = rows[base + plane + nz, c] * (1.0 - wz) + rows[base + plane + nz, 3 + c] * wz
+            w0 = v00 * (1.0 - wy) + v01 * wy
+            w1 = v10 * (1.0 - wy) + v11 * wy
+            out[c, p] = w0 * (1.0 - ws) + w1 * ws
+    return True
+
+
+def sample_stacked(box: TurbulenceBox, x, y, z, time):
+    """:func:`sample` with the result stacked: (u, v, w) on a first axis of length 3."""
+    xa = np.asarray(x, dtype=np.float64) - np.multiply(box.mean_wind_speed, time)
+    ya = np.asarray(y, dtype=np.float64)
+    za = np.asarray(z, dtype=np.float64)
+    if not (xa.shape == ya.shape == za.shape):
+        xa, ya, za = np.broadcast_arrays(xa, ya, za)
+    shape = xa.shape
+    uvw = np.empty((3,) + shape)
+    xf, yf, zf = (np.ascontiguousarray(a).reshape(-1) for a in (xa, ya, za))
+    scale, offset = box._consts
+    if not _trilinear(box._rows, box.shape, scale, offset, xf, yf, zf, uvw.reshape(3, -1)):
+        raise _outside(box, np.array((xf, yf, zf)))
+    return uvw
+
+
 def sample(box: TurbulenceBox, x, y, z, time):
     """Velocity fluctuations at ground-frame points, by frozen-turbulence advection.
 
     A point at downwind position ``x`` at time ``t`` sees what was at ``x - U t`` at ``t = 0``;
     in box index coordinates ``s = (U t - x) / dx`` taken modulo ``nx`` (plane 0 reaches
     ``x = 0`` at ``t = 0``; see the module docstring). Trilinear interpolation between the eight
-    surrounding grid points, periodic along the wind, bounded laterally and vertically. Arithmetic
-    is in the box's precision (float32 for generated boxes); grid values are returned exactly at
-    grid points.
+    surrounding grid points, periodic along the wind, bounded laterally and vertically, in
+    float64 whatever the box's precision; grid values are returned exactly at grid points.
 
     Parameters
     ----------
@@ -282,47 +336,7 @@ def sample(box: TurbulenceBox, x, y, z, time):
     G. I. Taylor (1938); HAWC2 user's manual (Mann box advected with the mean wind, read with
     increasing x).
     """
-    nx, ny, nz = box.shape
-    scale, offset, lower, upper, corners, strides = box._consts
-    xa = np.asarray(x, dtype=np.float64) - np.multiply(box.mean_wind_speed, time)
-    ya = np.asarray(y, dtype=np.float64)
-    za = np.asarray(z, dtype=np.float64)
-    if not (xa.shape == ya.shape == za.shape):
-        xa, ya, za = np.broadcast_arrays(xa, ya, za)
-    shape = xa.shape
-    p = np.array((xa, ya, za)).reshape(3, -1)
-    n = p.shape[1]
-    if n == 0:
-        return tuple(np.zeros(shape) for _ in range(3))
-    f = p * scale + offset  # index coordinates (s, j, k)        (frozen turbulence, Taylor)
-    lo, hi = f.min(axis=1).tolist(), f.max(axis=1).tolist()
-    tol = _EDGE_TOLERANCE_CELLS
-    if not (
-        -_X_LIMIT_CELLS < lo[0] and hi[0] < _X_LIMIT_CELLS
-        and lo[1] >= -tol and hi[1] <= ny - 1 + tol
-        and lo[2] >= -tol and hi[2] <= nz - 1 + tol
-    ):
-        raise _outside(box, p)
-    cell = np.floor(f)
-    if hi[1] >= ny - 1 or hi[2] >= nz - 1:
-        cell = np.minimum(cell, upper)  # the top faces belong to the last cells
-    if lo[1] < 0.0 or lo[2] < 0.0:
-        cell = np.maximum(cell, lower)  # within rounding below the bottom faces
-    frac = (f - cell).astype(box._rows.dtype)
-    ijk = cell.astype(np.intp)
-    ijk[0] %= nx  # periodic along the wind
-    base = strides @ ijk  # flat index of corner (0, 0, 0): i ny nz + j nz + k
-    # rows (di, dj) of the 8 corners, each holding (dk, component): -> (di, dj, dk, comp, point)
-    values = np.take(box._rows, base + corners, axis=0)
-    values = np.ascontiguousarray(values.transpose(0, 2, 1)).reshape(2, 2, 2, 3, n)
-    rest = 1.0 - frac  # weights (1 - f, f): exact grid values at f = 0 and at f = 1
-    v = values[:, :, 0] * rest[2]  # trilinear interpolation, one axis at a time: z, y, x
-    v += values[:, :, 1] * frac[2]
-    w = v[:, 0] * rest[1]
-    w += v[:, 1] * frac[1]
-    v = w[0] * rest[0]
-    v += w[1] * frac[0]
-    uvw = v.astype(np.float64).reshape((3,) + shape)
+    uvw = sample_stacked(box, x, y, z, time)
     return uvw[0], uvw[1], uvw[2]
 
 

@@ -7,7 +7,7 @@ time-varying ``wind_speed`` is added to the X component.
 
 import numpy as np
 
-from vawt.turbulence import sample
+from vawt.turbulence import sample_stacked
 
 
 def incoming_velocity(field, points, time, wind_speed, surge_position, center_height):
@@ -38,5 +38,8 @@ def incoming_velocity(field, points, time, wind_speed, surge_position, center_he
         out = np.zeros(points.shape)
         out[0] = wind_speed
         return out
-    u, v, w = sample(field, points[0] + surge_position, points[1], points[2] + center_height, time)
-    return np.stack([wind_speed + u, v, w])
+    out = sample_stacked(
+        field, points[0] + surge_position, points[1], points[2] + center_height, time
+    )
+    out[0] += wind_speed
+    return out

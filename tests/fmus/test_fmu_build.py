@@ -71,3 +71,22 @@ def test_start_time_is_honoured(built_fmus):
     assert fmu.initialize(start_time=40.0, mode="step", step_time=30.0) == OK
     assert fmu.get("wind_speed") == [10.0]  # wind_speed_end: t = 40 s is after the step
     fmu.close()
+
+
+def test_unpacked_rotor_loads_its_shipped_kernels(built_fmus):
+    # The build compiles the bundled copy's numba kernels and ships them; an FMU unpacked into a
+    # new folder (new mtimes) must load them, not compile them again (several seconds each).
+    with zipfile.ZipFile(built_fmus["VawtRotor"]) as z:
+        shipped = [n for n in z.namelist() if n.startswith("resources/vawt/__pycache__/")]
+    assert any(n.endswith(".nbi") for n in shipped) and any(n.endswith(".nbc") for n in shipped)
+    assert not any(n.endswith(".pyc") for n in shipped)
+    fmu = Harness(built_fmus["VawtRotor"])
+    assert fmu.initialize() == OK  # the settled start steps the rotor
+    support = sys.modules["vawt_fmu_support"]
+    resources = os.path.realpath(os.path.join(fmu.unzip_dir, "resources"))
+    kernels = support._BUNDLES[resources]["vawt.rotor_kernels"]
+    for kernel in (kernels.blade_flow, kernels.loads_and_inflow, kernels.downwind_inflow):
+        assert kernel.stats.cache_path.startswith(resources)
+        assert sum(kernel.stats.cache_hits.values()) >= 1, kernel
+        assert not kernel.stats.cache_misses, kernel
+    fmu.close()

@@ -103,7 +103,8 @@ def test_archive_carries_sources_documentation_and_the_shim(built_fmus, name):
     assert {"resources/vawt/__init__.py", "resources/vawt/paths.py"} <= files
     assert ("resources/models/turbines/merz2012_130m.toml" in files) == with_models
     assert ("resources/models/airfoils/NACA_0018.dat" in files) == with_models
-    assert not any("__pycache__" in f for f in files)
+    # Of the caches only numba's compiled kernels (.nbi index, .nbc code) are shipped.
+    assert all(f.endswith((".nbi", ".nbc")) for f in files if "__pycache__" in f)
     assert {f"binaries/linux64/{name}.so", f"binaries/linux64/{INNER_LIBRARY}"} <= files
     md = read_model_description(built_fmus[name])
     for v in md.modelVariables:
