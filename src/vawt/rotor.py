@@ -26,7 +26,6 @@ from vawt import rotor_kernels
 from vawt.dynamic_stall import MODELS
 from vawt.errors import InputError
 from vawt.geometry import BladeElements, SweptSurface, blade_elements, swept_surface
-from vawt.rotor_kernels import SMALL_VELOCITY  # noqa: F401 (part of this module's interface)
 from vawt.turbine_files import Turbine, check_columns
 from vawt.wind import incoming_velocity
 

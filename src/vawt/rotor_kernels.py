@@ -18,11 +18,16 @@ import math
 import numpy as np
 from numba import njit
 
-from vawt.dynamic_inflow import TAU2_RATIO, filter_element, filter_weights, tau1_element
+# The author's SMALLV: one velocity floor [m/s] for the inflow time constants, the momentum
+# balance and the stall time constant.
+from vawt.dynamic_inflow import (
+    SMALL_VELOCITY,
+    TAU2_RATIO,
+    filter_element,
+    filter_weights,
+    tau1_element,
+)
 from vawt.polars import lookup_element
-
-#: Velocity floor [m/s] of the momentum balance and the stall time constant (author's SMALLV).
-SMALL_VELOCITY = 0.1
 
 
 @njit(cache=True, error_model="numpy")
@@ -231,7 +236,10 @@ def loads_and_inflow(vx, vy, speed, cl, cd, cm, k0, w, psi0, dpsi, position, cho
                     - moment_factor[i] * (speed[i, b] ** 2 * cm[i, b]) * span_z[i]
                 )
     vq = np.empty((3, rows, nc))
-    v_int_new, vi_new = v_int.copy(), vi.copy()
+    if dt > 0.0:
+        v_int_new, vi_new = np.empty_like(v_int), np.empty_like(vi)  # every element written
+    else:
+        v_int_new, vi_new = v_int.copy(), vi.copy()  # no time passes: unchanged
     for j in range(nc):
         # Surface element j takes 1 - w of the blade just past it and w of the one before (R 3.4).
         ahead, behind = (j - k0) % nc, (j - k0 - 1) % nc
