@@ -1,0 +1,148 @@
+"""exp and atan2 that numba can vectorize: element functions made of arithmetic only.
+
+The rotor step evaluates ``exp`` (the exponential lags of the TUDk filter and of the dynamic-stall
+models) and ``atan2`` (the angle of attack) once or more per element and step. numba compiles
+``math.exp`` and ``math.atan2`` to calls of the C library; a loop that contains a call is not
+vectorized, so these calls cost several nanoseconds each and keep the loops around them scalar.
+numba vectorizes them only through Intel's SVML, which needs an llvmlite built with the SVML patch;
+the llvmlite wheels of the Python package index are not (``numba -s`` prints "llvmlite Using SVML
+Patched LLVM: False"), so no library gives a vectorizable form here. The two functions below are
+the classical Cephes algorithms, written with arithmetic, comparisons, ``copysign`` and bit casts
+only, so that LLVM's loop vectorizer can turn a loop that calls them into SIMD code. With
+``inline="always"`` they cost nothing to call.
+
+Accuracy (tested in ``tests/core/test_vector_math.py`` against the C library over the whole
+double range): :func:`exp_element` within 2 units in the last place (ulp) for every finite
+argument, with the C library's results at 0, the overflow and underflow limits, +-inf and NaN;
+:func:`atan2_element` within 2 ulp of the result (measured at most 1 ulp) for finite arguments, with
+the C library's signs of zero and its quadrants; NaN in, NaN out. With both arguments infinite
+:func:`atan2_element` returns NaN, not the C library's odd multiple of pi/4 (the rotor's velocities
+are finite; an infinite one is an error upstream).
+
+References
+----------
+S. L. Moshier, Cephes Mathematical Library 2.8 (2000), ``exp.c`` and ``atan.c``: the range
+reductions, the rational approximations and their coefficients (public domain).
+J.-M. Muller, Elementary Functions: Algorithms and Implementation, 3rd ed., Birkhauser (2016),
+ch. 11 (Cody-Waite reduction) and 2.2 (the "magic number" rounding to an integer).
+W. J. Cody and W. Waite, Software Manual for the Elementary Functions, Prentice-Hall (1980).
+"""
+
+import math
+
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
+
+__all__ = ["atan2_element", "exp_element"]
+
+
+@intrinsic
+def _float_from_bits(typingctx, bits):
+    """The float64 whose IEEE 754 bit pattern is the int64 ``bits`` (a bit cast, no conversion)."""
+    sig = types.float64(types.int64)
+
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.DoubleType())
+
+    return sig, codegen
+
+
+@intrinsic
+def _bits_from_float(typingctx, value):
+    """The int64 holding the IEEE 754 bit pattern of the float64 ``value``."""
+    sig = types.int64(types.float64)
+
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.IntType(64))
+
+    return sig, codegen
+
+
+# exp (Cephes exp.c): x = n ln 2 + r, |r| <= ln(2)/2, exp(r) = 1 + 2 r P(r^2) / (Q(r^2) - r P(r^2)).
+_LOG2E = 1.4426950408889634073599
+_LN2_HI = 6.93145751953125e-1  # ln 2 split in two: n * _LN2_HI is exact for |n| < 2^11
+_LN2_LO = 1.42860682030941723212e-6
+_EXP_P0 = 1.26177193074810590878e-4
+_EXP_P1 = 3.02994407707441961300e-2
+_EXP_P2 = 9.99999999999999999910e-1
+_EXP_Q0 = 3.00198505138664455042e-6
+_EXP_Q1 = 2.52448340349684104192e-3
+_EXP_Q2 = 2.27265548208155028766e-1
+_EXP_Q3 = 2.00000000000000000009e0
+# 1.5 * 2^52: adding it rounds a float of magnitude < 2^51 to an integer held in the low bits.
+_ROUNDING_MAGIC = 6755399441055744.0
+_EXP_OVERFLOW = 709.782712893384  # ln(DBL_MAX): above, exp is +inf
+_EXP_UNDERFLOW = -745.1332191019412  # ln of half the smallest subnormal: below, exp is 0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def exp_element(x):
+    """e^x [-] of a float64 ``x`` [-], within 2 ulp, with arithmetic only (vectorizable).
+
+    Cephes ``exp``: n = round(x / ln 2) by the magic-number addition, r = x - n ln 2 in two
+    parts (Cody-Waite), the Pade form of e^r, and the scale 2^n built from its bit pattern in two
+    factors, so that results down to the smallest subnormal come out as the C library's do.
+    """
+    xc = -746.0 if x < -746.0 else (710.0 if x > 710.0 else x)  # NaN passes, handled below
+    shifted = xc * _LOG2E + _ROUNDING_MAGIC
+    n_float = shifted - _ROUNDING_MAGIC
+    n = _bits_from_float(shifted) - _bits_from_float(_ROUNDING_MAGIC)
+    r = (xc - n_float * _LN2_HI) - n_float * _LN2_LO
+    rr = r * r
+    p = r * ((_EXP_P0 * rr + _EXP_P1) * rr + _EXP_P2)
+    q = ((_EXP_Q0 * rr + _EXP_Q1) * rr + _EXP_Q2) * rr + _EXP_Q3
+    e_r = 1.0 + 2.0 * (p / (q - p))
+    n1 = n >> 1  # 2^n = 2^n1 2^n2, each factor a normal number for n in [-1077, 1025]
+    n2 = n - n1
+    value = e_r * _float_from_bits((n1 + 1023) << 52) * _float_from_bits((n2 + 1023) << 52)
+    value = 0.0 if x < _EXP_UNDERFLOW else value
+    value = float("inf") if x > _EXP_OVERFLOW else value
+    return x if x != x else value
+
+
+# atan (Cephes atan.c) on [0, 1]: t <= 0.66 direct, else pi/4 + atan((t - 1)/(t + 1)), with
+# atan(u) = u + u z P(z) / Q(z), z = u^2, |u| <= 0.66.
+_ATAN_P0 = -8.750608600031904122785e-1
+_ATAN_P1 = -1.615753718733365076637e1
+_ATAN_P2 = -7.500855792314704667340e1
+_ATAN_P3 = -1.228866684490136173410e2
+_ATAN_P4 = -6.485021904942025371773e1
+_ATAN_Q0 = 2.485846490142306297962e1  # Q has a leading coefficient 1
+_ATAN_Q1 = 1.650270098316988542046e2
+_ATAN_Q2 = 4.328810604912902668951e2
+_ATAN_Q3 = 4.853903996359136964868e2
+_ATAN_Q4 = 1.945506571482613964425e2
+_PI_4 = 7.85398163397448309616e-1
+_PI_2 = 1.57079632679489661923e0
+_PI = 3.14159265358979323846e0
+_PI_2_LO = 6.123233995736765886130e-17  # pi/2 - _PI_2 (Cephes MOREBITS)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def atan2_element(y, x):
+    """The angle [rad] in [-pi, pi] of the vector (x, y), as ``math.atan2(y, x)``, vectorizable.
+
+    The ratio t = min(|x|, |y|) / max(|x|, |y|) in [0, 1] takes the Cephes arctangent; the octant
+    follows from which component is larger and from the signs of x and y (``copysign``, so that
+    signed zeros give the C library's +-0 and +-pi). Both arguments infinite give NaN.
+    """
+    ax = abs(x)
+    ay = abs(y)
+    big = ay if ay > ax else ax
+    small = ax if ay > ax else ay
+    t = small / big if big > 0.0 else 0.0 * (big + small)  # 0 at the origin; NaN stays NaN
+    upper = t > 0.66
+    u = (t - 1.0) / (t + 1.0) if upper else t
+    z = u * u
+    p = (((_ATAN_P0 * z + _ATAN_P1) * z + _ATAN_P2) * z + _ATAN_P3) * z + _ATAN_P4
+    q = ((((z + _ATAN_Q0) * z + _ATAN_Q1) * z + _ATAN_Q2) * z + _ATAN_Q3) * z + _ATAN_Q4
+    a = u + u * (z * p / q)
+    a = (_PI_4 + (a + 0.5 * _PI_2_LO)) if upper else a
+    negative_x = math.copysign(1.0, x) < 0.0  # x < 0 or x = -0
+    # the octant, each case with one rounding: atan(1/t) = pi/2 - atan(t), and pi - angle for x < 0
+    if ay > ax:
+        a = (_PI_2 + (a + _PI_2_LO)) if negative_x else (_PI_2 - (a - _PI_2_LO))
+    else:
+        a = (_PI - (a - 2.0 * _PI_2_LO)) if negative_x else a
+    return math.copysign(a, y)  # LLVM's copysign intrinsic: vectorizable

@@ -1,0 +1,99 @@
+"""The vectorizable exp and atan2 of vawt.vector_math against the C library (math.exp, atan2)."""
+
+import math
+
+import numpy as np
+import pytest
+from numba import njit
+
+from vawt.vector_math import atan2_element, exp_element
+
+
+@njit(error_model="numpy")
+def _exp_all(x, out):
+    for i in range(x.size):
+        out[i] = exp_element(x[i])
+
+
+@njit(error_model="numpy")
+def _atan2_all(y, x, out):
+    for i in range(x.size):
+        out[i] = atan2_element(y[i], x[i])
+
+
+def _ulp_error(value, exact):
+    """|value - exact| in units of the spacing of doubles at exact (the subnormal spacing below)."""
+    return np.abs(value - exact) / np.spacing(np.abs(exact))
+
+
+def test_exp_within_two_ulp_over_the_whole_range():
+    rng = np.random.default_rng(20261221)
+    x = np.concatenate([
+        rng.uniform(-745.0, 709.7, 400_000),  # the whole range with a finite, nonzero result
+        rng.uniform(-2.0, 2.0, 400_000),  # where the rotor's lags live (-dt/tau)
+        rng.uniform(-745.0, -708.0, 50_000),  # subnormal results
+        np.arange(-40, 41) * math.log(2.0) / 2.0,  # the reduction's boundaries, |r| = ln(2)/2
+    ])
+    out = np.empty_like(x)
+    _exp_all(x, out)
+    exact = np.array([math.exp(v) for v in x])
+    # 2 ulp: Cephes exp.c reports a peak relative error of 2.2e-16 (1 ulp) for its reduction and
+    # Pade form, and the final 1 + 2 p/(q - p) and the scaling to a subnormal each round once more.
+    assert _ulp_error(out, exact).max() <= 2.0
+
+
+@pytest.mark.parametrize(("x", "expected"), [
+    (0.0, 1.0), (-0.0, 1.0), (709.79, math.inf), (710.0, math.inf), (1e308, math.inf),
+    (math.inf, math.inf), (-745.2, 0.0), (-746.0, 0.0), (-1e308, 0.0), (-math.inf, 0.0),
+    (-745.13, 5e-324),  # the smallest subnormal
+])
+def test_exp_special_values_as_the_c_library(x, expected):
+    out = np.empty(1)
+    _exp_all(np.array([x]), out)
+    assert out[0] == expected
+
+
+def test_exp_nan_stays_nan():
+    out = np.empty(1)
+    _exp_all(np.array([math.nan]), out)
+    assert math.isnan(out[0])
+
+
+def test_atan2_within_two_ulp_for_finite_arguments():
+    rng = np.random.default_rng(7)
+    n = 400_000
+    y = rng.standard_normal(n) * np.exp(rng.uniform(-40.0, 40.0, n))
+    x = rng.standard_normal(n) * np.exp(rng.uniform(-40.0, 40.0, n))
+    # the octant and branch boundaries: |y| = |x|, t = 0.66, and near the axes
+    t = rng.uniform(0.0, 1.0, n)
+    y = np.concatenate([y, t, np.full(n, 0.66) + rng.uniform(-1e-9, 1e-9, n), -t, t * 1e-12])
+    x = np.concatenate([x, -np.ones(n), np.ones(n), -t, -np.ones(n)])
+    out = np.empty_like(x)
+    _atan2_all(y, x, out)
+    exact = np.array([math.atan2(a, b) for a, b in zip(y, x, strict=True)])
+    # 2 ulp: Cephes atan.c reports 2.2e-16 peak relative error (1 ulp) on [0, 1], and the octant
+    # step (pi/2 - a or pi - a) rounds once more.
+    assert _ulp_error(out, exact).max() <= 2.0
+
+
+def test_atan2_signed_zeros_and_axes_as_the_c_library():
+    values = [0.0, -0.0, 1.0, -1.0, 1e-310, -1e-310, 3.0, -3.0]
+    y = np.array([a for a in values for _ in values])
+    x = np.array([b for _ in values for b in values])
+    out = np.empty_like(x)
+    _atan2_all(y, x, out)
+    exact = np.array([math.atan2(a, b) for a, b in zip(y, x, strict=True)])
+    on_axis = (y == 0.0) | (x == 0.0) | (np.abs(y) == np.abs(x))
+    assert np.array_equal(out[on_axis], exact[on_axis])  # 0, +-pi/4, +-pi/2, +-3pi/4, +-pi exactly
+    assert np.array_equal(np.signbit(out), np.signbit(exact))  # +-0 and +-pi as the C library
+    assert _ulp_error(out, exact).max() <= 2.0  # as in the random test above
+
+
+def test_atan2_nan_and_infinite_arguments():
+    y = np.array([math.nan, 1.0, math.inf, -math.inf, math.inf, 1.0])
+    x = np.array([1.0, math.nan, 1.0, -2.0, math.inf, -math.inf])
+    out = np.empty_like(x)
+    _atan2_all(y, x, out)
+    assert np.isnan(out[[0, 1, 4]]).all()  # NaN in, NaN out; both infinite: NaN (documented)
+    one_infinite = [math.atan2(a, b) for a, b in zip(y[[2, 3, 5]], x[[2, 3, 5]], strict=True)]
+    assert np.array_equal(out[[2, 3, 5]], one_infinite)  # +-pi/2 and pi as the C library
