@@ -184,7 +184,7 @@ def _table_parameters(polar, k):
     """The UA constants of table k of a polar: the file's, completed by the rule and defaults."""
     given = dict(polar.unsteady[k] or {}) if polar.unsteady else {}
     alpha, cl, cd, cm = polar.table_points[k]
-    where = f"table {k + 1} (Re {polar.reynolds[k]:.3g})"
+    where = f"table {k + 1} (Re {polar.table_reynolds[k]:.3g})"
     out = derived_parameters(alpha, cl, cd, cm, polar.source, where, given)
     for n, v in DEFAULTS.items():
         if out.get(n) is None:
@@ -242,7 +242,7 @@ def beddoes_leishman_parameters(polars, row_airfoil, reynolds_nominal, chord=Non
                 "alpha, Cl and Cd only",
             )
         n_tab = len(polar.table_points)
-        re_tab = np.asarray(polar.reynolds[:n_tab], dtype=float)
+        re_tab = np.asarray(polar.table_reynolds, dtype=float)
         # the one or two tables that bracket re (clamped), as for the coefficients
         hi = int(np.clip(np.searchsorted(re_tab, re), 0, n_tab - 1))
         used = sorted({max(hi - 1, 0), hi})

@@ -19,6 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from vawt.reynolds_blend import breakpoint_tables
+
 #: Angle-of-attack grid step of the resampled tables [rad] (0.1 deg).
 ALPHA_STEP = np.pi / 1800.0
 ALPHA_GRID = np.linspace(-np.pi, np.pi, 3601)
@@ -98,6 +100,10 @@ class Polar:
         constants from the table's own points.
     has_moment : bool
         False when the file has no moment column (C_M is then stored as 0).
+    table_reynolds : tuple of float
+        Reynolds number of each table as read [-]. :attr:`reynolds` is the look-up grid: these
+        (a single table doubled), and with ``reynolds_interpolation = "breakpoints"``
+        intermediate Reynolds numbers too (:func:`build_polar`).
     """
 
     name: str
@@ -107,6 +113,7 @@ class Polar:
     unsteady: tuple = ()
     table_points: tuple = ()
     has_moment: bool = True
+    table_reynolds: tuple = ()
 
 
 def blade_aspect_ratio(element_lengths, chord) -> float:
@@ -238,11 +245,25 @@ def resample_table(table: AirfoilTable, cd_max: float, extension: DeepStallExten
 
 
 def _tabulated_extension(table: AirfoilTable, cd_max: float, extension: DeepStallExtension):
-    """:func:`resample_table` with the extension evaluated at nodes ``node_step`` apart.
+    """:func:`resample_table` with the extension evaluated at nodes ``node_step`` apart."""
+    alpha, values = _tabulated_nodes(table, cd_max, extension)
+    out = np.empty((ALPHA_GRID.size, 3))
+    for j in range(3):
+        out[:, j] = np.interp(ALPHA_GRID, alpha, values[:, j])
+    return out
+
+
+def _tabulated_nodes(table: AirfoilTable, cd_max: float, extension: DeepStallExtension):
+    """The table's points with the extension's nodes ``node_step`` apart on both sides.
 
     The author's node placement (VAWT-BEM ``readCoefficientLibrary``, in degrees with step
     h): N_low = int((180 + alpha_1) / h) - 1 nodes -180, -180 + h, ... and
     N_high = int((180 - alpha_n) / h) nodes ..., 180 - h, 180.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        Angles of attack [rad], shape (n,), and (C_L, C_D, C_M) there, shape (n, 3).
     """
     h = np.degrees(extension.node_step)
     first, last = np.degrees(table.alpha[0]), np.degrees(table.alpha[-1])
@@ -268,13 +289,14 @@ def _tabulated_extension(table: AirfoilTable, cd_max: float, extension: DeepStal
     values = np.vstack(
         [parts_value[0], np.column_stack([table.cl, table.cd, table.cm]), parts_value[1]]
     )
-    out = np.empty((ALPHA_GRID.size, 3))
-    for j in range(3):
-        out[:, j] = np.interp(ALPHA_GRID, alpha, values[:, j])
-    return out
+    return alpha, values
 
 
-def build_polar(name, source, tables, aspect_ratio, extension=None, has_moment=True) -> Polar:
+#: How the tables of neighbouring Reynolds numbers are combined (:func:`build_polar`).
+REYNOLDS_INTERPOLATIONS = ("grid", "breakpoints")
+
+def build_polar(name, source, tables, aspect_ratio, extension=None, has_moment=True,
+                reynolds_interpolation="grid") -> Polar:
     """Assemble the tables of one airfoil into a :class:`Polar`.
 
     Parameters
@@ -289,24 +311,60 @@ def build_polar(name, source, tables, aspect_ratio, extension=None, has_moment=T
         Deep-stall extension parameters, or None when the tables span -180..180 deg.
     has_moment : bool
         Whether the file has a moment column.
+    reynolds_interpolation : {"grid", "breakpoints"}
+        Between two tables: ``"grid"`` (default), linear in Re at the same angle of attack,
+        i.e. bilinear on the tables resampled to :data:`ALPHA_GRID`; ``"breakpoints"``, the
+        author's scheme (:func:`vawt.reynolds_blend.breakpoint_blend`), tabulated at
+        intermediate Reynolds numbers (:func:`vawt.reynolds_blend.breakpoint_tables`) so that
+        the look-up stays :func:`lookup_element`. The two agree where the tables share their
+        breakpoints.
 
     Returns
     -------
     Polar
     """
+    if reynolds_interpolation not in REYNOLDS_INTERPOLATIONS:
+        raise ValueError(f"reynolds_interpolation must be one of {REYNOLDS_INTERPOLATIONS}, "
+                         f"got {reynolds_interpolation!r}")
     cd_max = max_drag_coefficient(aspect_ratio)
-    coeffs = np.stack([resample_table(t, cd_max, extension) for t in tables])
     reynolds = np.array([t.reynolds for t in tables], dtype=float)
+    if reynolds_interpolation == "breakpoints" and reynolds.size > 1:
+        nodes = [table_nodes(t, cd_max, extension) for t in tables]
+        grid_reynolds, coeffs = breakpoint_tables(nodes, reynolds, ALPHA_GRID)
+    else:
+        grid_reynolds = reynolds
+        coeffs = np.stack([resample_table(t, cd_max, extension) for t in tables])
     if reynolds.size == 1:
         # A single table: duplicate it so that the Reynolds interpolation has a bracket.
-        reynolds = np.array([reynolds[0], reynolds[0] * (1 + 1e-9)])
+        grid_reynolds = np.array([reynolds[0], reynolds[0] * (1 + 1e-9)])
         coeffs = np.concatenate([coeffs, coeffs])
     return Polar(
-        name=name, source=source, reynolds=reynolds, coefficients=coeffs,
+        name=name, source=source, reynolds=grid_reynolds, coefficients=coeffs,
         unsteady=tuple(t.unsteady for t in tables),
         table_points=tuple((t.alpha, t.cl, t.cd, t.cm) for t in tables),
-        has_moment=bool(has_moment),
+        has_moment=bool(has_moment), table_reynolds=tuple(float(r) for r in reynolds),
     )
+
+
+def table_nodes(table: AirfoilTable, cd_max: float, extension: DeepStallExtension | None):
+    """Breakpoints of one table over -180..180 deg, extended as :func:`resample_table` does.
+
+    The table's own points; outside them the extension's nodes (every ``node_step``, the
+    author's tabulation) or, for an extension evaluated on the grid, the points of
+    :data:`ALPHA_GRID` beyond the table.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        Angles of attack [rad], increasing, shape (n,), and (C_L, C_D, C_M), shape (n, 3).
+    """
+    if extension is not None and extension.node_step > 0.0:
+        return _tabulated_nodes(table, cd_max, extension)
+    on_grid = resample_table(table, cd_max, extension)
+    lo, hi = ALPHA_GRID < table.alpha[0], ALPHA_GRID > table.alpha[-1]
+    alpha = np.concatenate([ALPHA_GRID[lo], table.alpha, ALPHA_GRID[hi]])
+    own = np.column_stack([table.cl, table.cd, table.cm])
+    return alpha, np.vstack([on_grid[lo], own, on_grid[hi]])
 
 
 @njit(cache=True, inline="always")

@@ -61,6 +61,15 @@ def test_unknown_key(tmp_path):
     )
 
 
+def test_unknown_reynolds_interpolation(tmp_path):
+    for value in ('"index"', "1"):
+        _expect(
+            _variant(tmp_path, lambda t, v=value: t.replace(
+                'reynolds_interpolation = "breakpoints"', f"reynolds_interpolation = {v}")),
+            "airfoils.naca0012.reynolds_interpolation", "'grid'", "'breakpoints'",
+        )
+
+
 def test_negative_chord(tmp_path):
     _expect(
         _variant(tmp_path, lambda t: t.replace("chord = [0.533,", "chord = [-0.533,")),

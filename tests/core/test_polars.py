@@ -6,7 +6,15 @@ import pytest
 from vawt.io.airfoils import read_cactus, read_merz_library
 from vawt.io.bundled import models_dir
 from vawt.io.turbines import load_turbine
-from vawt.polars import ALPHA_GRID, build_polar, deep_stall, lookup, max_drag_coefficient
+from vawt.polars import (
+    ALPHA_GRID,
+    AirfoilTable,
+    build_polar,
+    deep_stall,
+    lookup,
+    max_drag_coefficient,
+)
+from vawt.reynolds_blend import BREAKPOINT_TOLERANCE
 
 AIRFOILS = models_dir() / "airfoils"
 
@@ -129,3 +137,67 @@ def test_cactus_tables_cover_the_circle():
         assert len(tables) >= 7
         for t in tables:
             assert t.alpha[0] <= -np.pi + 1e-9 and t.alpha[-1] >= np.pi - 1e-9
+
+
+def _two_tables(alpha_hi_deg, cl_hi):
+    """Two full-circle tables (no extension): Re 1e5 with C_L 1.0 at 10 deg, Re 2e5 with
+    ``cl_hi`` at ``alpha_hi_deg``; C_L 0 at -180, 0 and 180 deg, C_D 0.01, C_M 0."""
+    def table(re, a, cl):
+        alpha = np.radians([-180.0, 0.0, a, 180.0])
+        return AirfoilTable(re, alpha, np.array([0.0, 0.0, cl, 0.0]), np.full(4, 0.01),
+                            np.zeros(4))
+    return [table(1e5, 10.0, 1.0), table(2e5, alpha_hi_deg, cl_hi)]
+
+
+def test_breakpoint_interpolation_against_hand_computed_values():
+    # The author's scheme (VAWT-BEM interpolateCoefficients): each table's own bracket, its end
+    # angles and coefficients linear in Re, then linear in alpha. Tables with corners at 10 deg
+    # (Re 1e5, C_L 1.0) and 12 deg (Re 2e5, C_L 1.8); at Re 1.5e5 (w = 0.5):
+    tables = _two_tables(12.0, 1.8)
+    polar = build_polar("t", "t", tables, 10.0, reynolds_interpolation="breakpoints")
+    grid = build_polar("t", "t", tables, 10.0)
+    a = np.radians(np.array([6.0, 6.05, 9.9, 10.0, 10.1, 11.0]))
+    got = lookup(polar, a, np.full(a.shape, 1.5e5))[0]
+    below = 10.0 / 11.0 * 1.4  # the limit at 10 deg from below
+    above = 0.5 + (10.0 - 5.0) / 91.0 * 0.4  # and from above
+    expect = [
+        # brackets [0, 10] and [0, 12]: alpha_l = 0, alpha_u = 11, C_u = 1.4
+        6.0 / 11.0 * 1.4,
+        6.05 / 11.0 * 1.4,
+        9.9 / 11.0 * 1.4,
+        # at 10 deg, a corner of one table only, the scheme jumps from ``below`` to ``above``;
+        # tabulated, the mean of the two (a ramp over the 0.1 deg steps either side)
+        0.5 * (below + above),
+        # from 10 deg: brackets [10, 180] and [0, 12]: alpha_l = 5, C_l = 0.5, alpha_u = 96,
+        # C_u = 0.9
+        0.5 + (10.1 - 5.0) / 91.0 * 0.4,
+        0.5 + (11.0 - 5.0) / 91.0 * 0.4,
+    ]
+    # Re 1.5e5 is one of the tabulated Reynolds numbers and the angles are grid angles or lie
+    # inside 0.1 deg cells where the blend is linear: exact up to rounding.
+    np.testing.assert_allclose(got, expect, atol=1e-12)
+    # The bilinear scheme differs there: at 11 deg (0.99412 + 1.65) / 2.
+    bilinear = lookup(grid, a[-1:], np.full(1, 1.5e5))[0]
+    np.testing.assert_allclose(bilinear, [0.5 * (1.0 - 1.0 / 170.0 + 11.0 / 12.0 * 1.8)])
+    # At Re 1.25e5 (w = 0.25; between tabulated Reynolds numbers): alpha_u = 10.5, C_u = 1.2,
+    # within BREAKPOINT_TOLERANCE (the tabulation's bound).
+    at = lookup(polar, a[:1], np.full(1, 1.25e5))[0]
+    np.testing.assert_allclose(at, [6.0 / 10.5 * 1.2], atol=BREAKPOINT_TOLERANCE)
+    # The tables themselves are unchanged, and so are the Reynolds numbers as read.
+    for t in tables:
+        np.testing.assert_allclose(lookup(polar, a, np.full(a.shape, t.reynolds))[0],
+                                   np.interp(a, t.alpha, t.cl), atol=1e-12)
+    assert polar.table_reynolds == (1e5, 2e5) and polar.reynolds.size > 2
+
+
+def test_breakpoint_interpolation_is_bilinear_where_the_breakpoints_are_shared():
+    tables = _two_tables(10.0, 1.6)  # both corners at 10 deg
+    polar = build_polar("t", "t", tables, 10.0, reynolds_interpolation="breakpoints")
+    grid = build_polar("t", "t", tables, 10.0)
+    np.testing.assert_array_equal(polar.reynolds, grid.reynolds)  # nothing to tabulate
+    np.testing.assert_allclose(polar.coefficients, grid.coefficients, atol=1e-12)
+
+
+def test_reynolds_interpolation_must_be_known():
+    with pytest.raises(ValueError, match="'grid', 'breakpoints'"):
+        build_polar("t", "t", _two_tables(12.0, 1.8), 10.0, reynolds_interpolation="index")

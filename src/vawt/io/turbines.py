@@ -14,6 +14,7 @@ A turbine file holds::
     file = "../airfoils/X.dat"       # relative to the turbine file
     format = "cactus" | "merz" | "aerodyn"   # aerodyn: AeroDyn v15 (AirfoilInfo v1.01)
     id = "naca0012"                  # merz format only: the airfoil id in the library
+    reynolds_interpolation = "grid"  # or "breakpoints" (the author's), vawt.polars.build_polar
     [blade]
     node_r = [...]                   # node radius [m], >= 0
     node_z = [...]                   # node height from the equator [m], bottom to top (a blade
@@ -38,7 +39,13 @@ from vawt.io import turbine_extras as extras
 from vawt.io.aerodyn import read_aerodyn
 from vawt.io.airfoils import read_cactus, read_merz_library
 from vawt.io.bundled import models_dir
-from vawt.polars import DeepStallExtension, Polar, blade_aspect_ratio, build_polar
+from vawt.polars import (
+    REYNOLDS_INTERPOLATIONS,
+    DeepStallExtension,
+    Polar,
+    blade_aspect_ratio,
+    build_polar,
+)
 from vawt.turbine import Turbine, check_columns
 
 _TOP_KEYS = {
@@ -65,7 +72,7 @@ _REQUIRED = {
 _BLADE_KEYS = {"node_r", "node_z", "node_offset", "chord", "twist_deg", "airfoil",
                *extras.BLADE_KEYS}
 _EXTENSION_KEYS = {"tail_angle_deg", "nose_angle_deg", "nose_radius"}
-_AIRFOIL_KEYS = {"file", "format", "id"} | _EXTENSION_KEYS
+_AIRFOIL_KEYS = {"file", "format", "id", "reynolds_interpolation"} | _EXTENSION_KEYS
 
 
 def resolve_turbine_path(name_or_path) -> Path:
@@ -210,8 +217,12 @@ def _polar(path, name, spec, aspect_ratio) -> Polar:
             "extension's wedge (R 2.7-2.13): tail_angle_deg = [neg, pos], nose_angle_deg = "
             "[neg, pos], nose_radius (over chord); the author's NACA 0012 library uses "
             "[-5, 5], [-5, 5], 0.1")
+    scheme = spec.get("reynolds_interpolation", "grid")
+    if scheme not in REYNOLDS_INTERPOLATIONS:
+        raise InputError(path, f"{where}.reynolds_interpolation",
+                         f"must be one of {list(REYNOLDS_INTERPOLATIONS)}, got {scheme!r}")
     return build_polar(name, table_path.name, tables, aspect_ratio, extension,
-                       has_moment=fmt != "aerodyn" or has_moment)
+                       has_moment=fmt != "aerodyn" or has_moment, reynolds_interpolation=scheme)
 
 
 def _extension(path, where, spec) -> DeepStallExtension:
