@@ -7,6 +7,7 @@ method, not regression of this code. The remaining differences, and their sizes,
 docs/validation.md ("Agreement with the author's implementation").
 """
 
+import math
 import warnings
 
 import numpy as np
@@ -38,8 +39,13 @@ def _run(model, wind, omega, dt, duration, every=None):
     return thrust, torque, state
 
 
-def _tail_means(thrust, torque, omega, dt, revolutions):
-    n = int(round(revolutions * 2 * np.pi / omega / dt))
+def _tail_means(thrust, torque, omega, dt, revolutions, count=round):
+    """Means of the last ``count(revolutions T / dt)`` samples: ``round`` for the 130 m
+    reference and ``math.ceil`` for the Sandia 17 m one, as each was averaged (reproduced from
+    the author's per-step output: 1047 samples reproduce the 130 m means at 0.6 rad/s to the
+    printed digits, 1048 do not; 893 reproduce every Sandia mean, 892 move the 4 m/s torque
+    by -0.12 % and the 20 m/s thrust by -0.09 %)."""
+    n = int(count(revolutions * 2 * np.pi / omega / dt))
     return thrust[-n:].mean(), torque[-n:].mean()
 
 
@@ -49,13 +55,14 @@ def sandia():
 
 
 # The author's power curve: 25 s per wind speed from zero induction, means over the last 5
-# revolutions (README). The same here. Tolerance 1 % (issue 11 item 1): measured at most
-# 0.33 % (thrust) and 0.88 % (torque) except the torque at 12 m/s, +1.02 %: there the sign
-# reversals decide the mean (placing their jumps where s crosses zero, as here, or at the end
-# of the step moves it by 1.1 %; the author jumps one or two steps late), and this code's own
-# dt -> 0 limit is +0.7 % (0.82 % at dt = 0.005 s). Held to 1.1 % there, listed in
-# docs/validation.md.
-TORQUE_TOLERANCE = {12.0: 0.011}
+# revolutions (README). The same here, with the author's Reynolds interpolation (the bundled
+# file selects it). Tolerance 1 % (issue 11 item 1): measured at most 0.42 % (thrust) and
+# 0.99 % (torque, 4 m/s: a difference of the model, the same at every dt in both codes) except
+# the torque at 12 m/s, +1.19 %: a time-step error of the author's program at dt = 0.01 s
+# (its mean there rises by 0.93 % from dt = 0.01 to 0.00125 s, this code's falls by 0.15 %;
+# at dt = 0.0025 s in both the difference is +0.17 %, below). Held to 1.2 % there, listed
+# in docs/validation.md.
+TORQUE_TOLERANCE = {12.0: 0.012}
 @pytest.mark.slow
 @pytest.mark.parametrize("row", range(9))
 def test_sandia17m_power_curve_within_one_percent(sandia, row):
@@ -63,9 +70,26 @@ def test_sandia17m_power_curve_within_one_percent(sandia, row):
     wind = float(ref["wind_speed_m_s"])
     model = build_rotor(sandia, nominal_wind_speed=wind, nominal_rotor_speed=SANDIA_SPEED)
     thrust, torque, _ = _run(model, wind, SANDIA_SPEED, SANDIA_DT, 25.0)
-    t, q = _tail_means(thrust, torque, SANDIA_SPEED, SANDIA_DT, 5)
+    t, q = _tail_means(thrust, torque, SANDIA_SPEED, SANDIA_DT, 5, count=math.ceil)
     assert t == pytest.approx(ref["mean_thrust_N"], rel=0.01)
     assert q == pytest.approx(ref["mean_torque_Nm"], rel=TORQUE_TOLERANCE.get(wind, 0.01))
+
+
+# The same curve with dt = 0.0025 s in both programs, where the author's time-step error is
+# small (at 12 m/s 0.06 % from dt = 0.0025 to 0.00125 s, against 0.87 % from 0.01 to
+# 0.0025 s): the comparison of the two implementations of the model. Tolerance 1 %
+# (issue 11 item 1): measured at most 0.40 % (thrust) and 0.90 % (torque, 4 m/s; 0.21 %
+# at every other wind speed).
+@pytest.mark.slow
+@pytest.mark.parametrize("row", range(9))
+def test_sandia17m_power_curve_at_small_step_within_one_percent(sandia, row):
+    ref = _csv("sandia17m_power_curve_33p6rpm_dt0p0025.csv")[row]
+    wind, dt = float(ref["wind_speed_m_s"]), 0.0025
+    model = build_rotor(sandia, nominal_wind_speed=wind, nominal_rotor_speed=SANDIA_SPEED)
+    thrust, torque, _ = _run(model, wind, SANDIA_SPEED, dt, 25.0)
+    t, q = _tail_means(thrust, torque, SANDIA_SPEED, dt, 5, count=math.ceil)
+    assert t == pytest.approx(ref["mean_thrust_N"], rel=0.01)
+    assert q == pytest.approx(ref["mean_torque_Nm"], rel=0.01)
 
 
 def _merz130m(kind, tmp_path):
