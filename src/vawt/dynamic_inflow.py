@@ -17,11 +17,11 @@ K. O. Merz, Energy Procedia 24 (2012) 44-51, eqs. (3)-(8); H. Snel and J. G. Sch
 ECN-C--94-107 (1995).
 """
 
-import math
-
 import numpy as np
 from numba import float64 as _F8
 from numba import guvectorize, njit, vectorize
+
+from vawt.vector_math import exp_element
 
 #: tau2 / tau1 for r/R = 0.7 (P 7, P 8).
 TAU2_RATIO = 0.263
@@ -64,24 +64,15 @@ def time_constants(radius, incoming_speed, quasi_steady_speed, scale=1.0):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def filter_ratios(tau1, tau2, dt):
-    """:func:`filter_weights` before the exponentials: (r1, r2, -1 / r1, -1 / r2, g).
-
-    The rotor's kernel computes these for every element in one vectorized pass and the
-    exponentials in a second one (a loop with a call to exp is not vectorized).
-    """
-    r1, r2 = tau1 / dt, tau2 / dt
-    return r1, r2, -1.0 / r1, -1.0 / r2, tau1 / (tau1 - tau2)
-
-
-@njit(cache=True, error_model="numpy")
 def filter_weights(tau1, tau2, dt):
     """Per-element constants of the exact update over dt: (r1, r2, e1, e2, g).
 
     r = tau / dt, e = exp(-dt / tau), g = tau1 / (tau1 - tau2) (see :func:`filter_element`).
+    The exponentials are :func:`vawt.vector_math.exp_element` (arithmetic only), so that the
+    rotor's loop over the surface elements that calls this function vectorizes.
     """
-    r1, r2, x1, x2, g = filter_ratios(tau1, tau2, dt)
-    return r1, r2, math.exp(x1), math.exp(x2), g
+    r1, r2 = tau1 / dt, tau2 / dt
+    return r1, r2, exp_element(-1.0 / r1), exp_element(-1.0 / r2), tau1 / (tau1 - tau2)
 
 
 @njit(cache=True, error_model="numpy", inline="always")

@@ -37,6 +37,7 @@ from vawt.beddoes_leishman import (
     beddoes_leishman_update,
 )
 from vawt.polars import ALPHA_GRID, Polar, lookup
+from vawt.vector_math import exp_element
 
 #: Attached-flow slope search range about alpha_z [rad]: 2 to 10 deg, as the author's code.
 _SLOPE_RANGE = (np.radians(2.0), np.radians(10.0))
@@ -156,7 +157,7 @@ def oye_parameters(polars, row_airfoil, reynolds_nominal, chord=None) -> OyePara
     return OyeParameters(alpha_zero=alpha_zero, slope=slope, alpha_fs=alpha_fs)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _lag(s, q0, q1, tau, h):
     """s after h [s] of tau ds/dt + s = s_q with s_q linear from q0 to q1 (R 2.20), exactly.
 
@@ -165,11 +166,11 @@ def _lag(s, q0, q1, tau, h):
     """
     if h <= 0.0:
         return s
-    e = math.exp(-h / tau)
+    e = exp_element(-h / tau)  # arithmetic only: the rotor's loop over the blades vectorizes
     return q1 + (s - q0) * e - (tau / h) * (q1 - q0) * (1.0 - e)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def oye_element(s, flag, alpha, cl_q, tau, dt, alpha_zero, slope_pos, slope_neg, fs_pos, fs_neg,
                 s_q_start):
     """One blade element of :func:`oye_advance` (R 2.2); the per-row constants unpacked.

@@ -50,7 +50,7 @@ from vawt.dynamic_inflow import (
     SMALL_VELOCITY,
     TAU2_RATIO,
     filter_element,
-    filter_ratios,
+    filter_weights,
     tau1_element,
 )
 from vawt.dynamic_stall import oye_element
@@ -70,6 +70,7 @@ from vawt.rotor_records import (  # noqa: F401  (the records are part of this mo
     SurfaceCells,
     SurfaceInflow,
 )
+from vawt.vector_math import atan2_element
 from vawt.wake_state import corrected_normal_velocity
 
 
@@ -213,9 +214,9 @@ def blade_flow(blade, polars, place, inflow):
     re_factor, tau_factor = blade.reynolds_factor, blade.tau_factor
     row_polar, sizes = polars.row_polar, polars.sizes
     # Passes over rows of blades: the interpolation and the projection on the airfoil axes, then
-    # |V| and the time constant (no calls: LLVM vectorizes them), then the angle and the polar
-    # look-up (a call to atan2 and a table index per element). Record fields are read outside
-    # the element loops (each read inside one would cost a reference count).
+    # |V|, the time constant and the angle (no calls, atan2_element is arithmetic only: LLVM
+    # vectorizes them), then the polar look-up (a table index per element). Record fields are
+    # read outside the element loops (each read inside one would cost a reference count).
     cos_psi, sin_psi = np.empty(nc), np.empty(nc)
     for b in range(nc):
         cos_psi[b], sin_psi[b] = math.cos(psi0 + b * dpsi), math.sin(psi0 + b * dpsi)
@@ -250,24 +251,22 @@ def blade_flow(blade, polars, place, inflow):
                 vx[i, b] = wx * c0 + wy * c1 + u2 * c2
                 vy[i, b] = wx * n0 + wy * n1 + u2 * n2
     for i in range(rows):
-        row_tau = tau_factor[i]
+        row_tau, curvature = tau_factor[i], blade.curvature_length[i]
         for b in range(nc):
             x, y = vx[i, b], vy[i, b]
             v = math.sqrt(x * x + y * y)
             speed[i, b] = v
             tau[i, b] = row_tau / max(v, SMALL_VELOCITY)
+            # (FC 1); unchanged for a curvature length of 0
+            alpha[i, b] = effective_angle(atan2_element(y, x), omega, curvature, v,
+                                          SMALL_VELOCITY)
     for i in range(rows):
         t = row_polar[i]
         coefficients, reynolds, n_re = polars.coefficients[t], polars.reynolds[t], sizes[t]
-        curvature, row_re = blade.curvature_length[i], re_factor[i]
+        row_re = re_factor[i]
         for b in range(nc):
-            v = speed[i, b]
-            a = effective_angle(math.atan2(vy[i, b], vx[i, b]), omega, curvature, v,
-                                SMALL_VELOCITY)
-            # (FC 1); unchanged for a curvature length of 0
-            cl[i, b], cd[i, b], cm[i, b] = lookup_element(coefficients, reynolds, n_re, a,
-                                                          v * row_re)
-            alpha[i, b] = a
+            cl[i, b], cd[i, b], cm[i, b] = lookup_element(coefficients, reynolds, n_re,
+                                                          alpha[i, b], speed[i, b] * row_re)
     return BladeFlow(vx, vy, speed, alpha, cl, cd, cm, tau)
 
 
@@ -473,8 +472,8 @@ def induction_update(surface, place, force, inflow, settings):
     v_int, vq_start, tau_start_all = inflow.intermediate, inflow.quasi_steady, inflow.time_constant
     radius, scale, dt = settings.radius, settings.scale, settings.dt
     # In passes over contiguous rows, each small enough for LLVM to vectorize (the element
-    # functions are inlined; the exp calls of the filter weights have a pass of their own):
-    # four times as fast as one loop per element.
+    # functions are inlined and call no library function): four times as fast as one loop
+    # per element.
     w, k0 = place.w, place.k0
     force_surface = np.empty((3, rows, nc))
     for j in range(nc):
@@ -498,17 +497,11 @@ def induction_update(surface, place, force, inflow, settings):
             tau_start = tau_start_all[i, j]
             if tau_start > 0.0:
                 tau1 = 2.0 / (1.0 / tau_start + 1.0 / tau1)
-            # (P 8) filter_weights(tau1, tau2, dt) in two passes: the ratios here, the exp
-            # calls (which LLVM does not vectorize) below
-            r1[i, j], r2[i, j], e1[i, j], e2[i, j], g[i, j] = filter_ratios(
+            r1[i, j], r2[i, j], e1[i, j], e2[i, j], g[i, j] = filter_weights(
                 tau1, TAU2_RATIO * tau1, dt
-            )
+            )  # (P 8)
     if not dt > 0.0:  # no time passes: V_i and v' unchanged
         return SurfaceInflow(v0, vi.copy(), v_int.copy(), vq, vi.copy(), tau_end)
-    for i in range(rows):
-        for j in range(nc):
-            e1[i, j] = math.exp(e1[i, j])
-            e2[i, j] = math.exp(e2[i, j])
     v_int_new, vi_new = np.empty_like(v_int), np.empty_like(vi)
     for c in range(3):
         for i in range(rows):
@@ -557,16 +550,23 @@ def stall_update(stall, state, flow, dt):
         return out, StallState(s_new, flag_new, state.quasi_steady, flow.tau, memory)
     s_new, q_new = np.empty((rows, nc)), np.empty((rows, nc))
     flag_new, cl = np.empty((rows, nc), dtype=np.int8), np.empty((rows, nc))
+    # Record fields read outside the element loop (a read inside costs a reference count and
+    # keeps the loop scalar); oye_element calls no library function (exp_element), so that
+    # LLVM vectorizes the loop over the blades.
+    tau_end, tau_start_all, alpha, cl_q = flow.tau, state.time_constant, flow.alpha, flow.cl
+    s_start, flag_start, q_start = state.separation, state.flag, state.quasi_steady
+    alpha_zero, slope_pos, slope_neg = stall.alpha_zero, stall.slope_pos, stall.slope_neg
+    fs_pos, fs_neg = stall.fs_pos, stall.fs_neg
     for i in range(rows):
+        az, sp, sn, fp, fn = alpha_zero[i], slope_pos[i], slope_neg[i], fs_pos[i], fs_neg[i]
         for b in range(nc):
-            tau = flow.tau[i, b]
-            tau_start = state.time_constant[i, b]
+            tau = tau_end[i, b]
+            tau_start = tau_start_all[i, b]
             if tau_start > 0.0:
                 tau = 2.0 / (1.0 / tau_start + 1.0 / tau)
             s_new[i, b], flag_new[i, b], cl[i, b], q_new[i, b] = oye_element(
-                state.separation[i, b], state.flag[i, b], flow.alpha[i, b], flow.cl[i, b], tau,
-                dt, stall.alpha_zero[i], stall.slope_pos[i], stall.slope_neg[i],
-                stall.fs_pos[i], stall.fs_neg[i], state.quasi_steady[i, b],
+                s_start[i, b], flag_start[i, b], alpha[i, b], cl_q[i, b], tau, dt, az, sp, sn,
+                fp, fn, q_start[i, b],
             )
     out = BladeFlow(flow.vx, flow.vy, flow.speed, flow.alpha, cl, flow.cd, flow.cm, flow.tau)
     return out, StallState(s_new, flag_new, q_new, flow.tau, state.memory)
