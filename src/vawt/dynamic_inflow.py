@@ -64,15 +64,26 @@ def time_constants(radius, incoming_speed, quasi_steady_speed, scale=1.0):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def filter_ratios(tau1, tau2, dt):
+    """:func:`filter_weights` before the exponentials: (r1, r2, -1 / r1, -1 / r2, g).
+
+    The rotor's kernel computes these for every element in one vectorized pass and the
+    exponentials in a second one (with them in one loop, LLVM leaves the loop scalar).
+    """
+    r1, r2 = tau1 / dt, tau2 / dt
+    return r1, r2, -1.0 / r1, -1.0 / r2, tau1 / (tau1 - tau2)
+
+
+@njit(cache=True, error_model="numpy")
 def filter_weights(tau1, tau2, dt):
     """Per-element constants of the exact update over dt: (r1, r2, e1, e2, g).
 
     r = tau / dt, e = exp(-dt / tau), g = tau1 / (tau1 - tau2) (see :func:`filter_element`).
-    The exponentials are :func:`vawt.vector_math.exp_element` (arithmetic only), so that the
-    rotor's loop over the surface elements that calls this function vectorizes.
+    The exponentials are :func:`vawt.vector_math.exp_element` (arithmetic only, the one the
+    rotor's kernel uses in its vectorized pass).
     """
-    r1, r2 = tau1 / dt, tau2 / dt
-    return r1, r2, exp_element(-1.0 / r1), exp_element(-1.0 / r2), tau1 / (tau1 - tau2)
+    r1, r2, x1, x2, g = filter_ratios(tau1, tau2, dt)
+    return r1, r2, exp_element(x1), exp_element(x2), g
 
 
 @njit(cache=True, error_model="numpy", inline="always")

@@ -304,6 +304,20 @@ def _compiled_step(model, state, v0, args):
     return result
 
 
+def _record(cls, fields):
+    """The frozen dataclass ``cls`` holding ``fields`` (a dict of every field), for the step.
+
+    The same object as ``cls(**fields)`` without the generated ``__init__``, which sets each
+    field through ``object.__setattr__`` (about 0.1 us per field; RotorState and RotorOutputs
+    together cost 4 us of the step's 20 us that does not scale with the elements). Only for
+    the records of this module, which have neither ``__post_init__`` nor ``__slots__``; every
+    field must be given (tests/core/test_rotor.py checks both against the constructor).
+    """
+    record = object.__new__(cls)
+    object.__setattr__(record, "__dict__", fields)
+    return record
+
+
 def _reynolds_note(turbine, blade, rho, mu, wind, omega):
     """Warn once when the nominal Reynolds numbers leave an airfoil's tables (they are clamped)."""
     speed = np.hypot(blade.radius * omega, wind)
@@ -698,8 +712,8 @@ def step(
             settings,
             lift_factor,
         ))
-        alpha, force, loads, new, stall_end = result
-        s, flag, s_q, tau, memory = stall_end
+        (alpha, force, thrust, side, torque, induced, intermediate, quasi_steady, inflow_tau,
+         s, flag, s_q, tau, memory) = result
     else:
         # V_i(t + dt) predicted; V_m downwind (R 3.2)
         inflow = rotor_kernels.inflow_at_end(model.cells, inflow, settings)
@@ -731,18 +745,22 @@ def step(
         loads = rotor_kernels.rotor_loads(model.sections, place, flow, force)
         new = rotor_kernels.induction_update(model.cells, place, force, inflow, settings)
         alpha, tau = flow.alpha, flow.tau
+        thrust, side, torque = loads
+        induced, intermediate, quasi_steady = new.induced, new.intermediate, new.quasi_steady
+        inflow_tau = new.time_constant
     pr, pc = model.probe
     k0, w = place.k0, place.w
     ahead, behind = (pc - k0) % nc, (pc - k0 - 1) % nc
     alpha_probe = (1.0 - w) * alpha[pr, ahead] + w * alpha[pr, behind]
-    new_state = RotorState(
-        time, psi0, s, flag, new.intermediate, new.induced, new.quasi_steady, s_q, tau,
-        new.time_constant, memory,
-    )
+    new_state = _record(RotorState, {
+        "time": time, "azimuth": psi0, "separation": s, "stall_flag": flag,
+        "inflow_intermediate": intermediate, "induced_velocity": induced,
+        "quasi_steady_induced_velocity": quasi_steady, "quasi_steady_separation": s_q,
+        "stall_time_constant": tau, "inflow_time_constant": inflow_tau, "stall_memory": memory,
+    })
     hit = _DIRECT_STEPS.get(id(model))
     if hit is not None and hit[0]() is model and model.stall_rows is not None:
         _DIRECT_STEPS[id(model)] = (hit[0], hit[1], weakref.ref(new_state))
-    thrust, side, torque = loads.thrust, loads.side_force, loads.torque
     if theta != 0.0:  # back to the global orientation
         c, s_ = np.cos(theta), np.sin(theta)
         thrust, side = c * thrust - s_ * side, s_ * thrust + c * side
@@ -755,21 +773,14 @@ def step(
             model.dynamic_viscosity,
         )
         thrust, side, torque = thrust + d_thrust, side + d_side, torque + d_torque
-    out = RotorOutputs(
-        thrust=thrust,
-        side_force=side,
-        aero_torque=torque,
-        aero_power=torque * rotor_speed,
-        azimuth=psi0 % (2.0 * np.pi),
-        induced_velocity_probe=float(new.induced[0, pr, pc]),
-        angle_of_attack_probe=float(alpha_probe),
-        angle_of_attack=alpha,
-        separation=s,
-        induced_velocity=new.induced,
-        blade_force=force,
-        frame_angle=theta,
-        rotor_mean_wind_speed=mean_wind,
-    )
+    out = _record(RotorOutputs, {
+        "thrust": thrust, "side_force": side, "aero_torque": torque,
+        "aero_power": torque * rotor_speed, "azimuth": psi0 % (2.0 * np.pi),
+        "induced_velocity_probe": float(induced[0, pr, pc]),
+        "angle_of_attack_probe": float(alpha_probe), "angle_of_attack": alpha, "separation": s,
+        "induced_velocity": induced, "blade_force": force, "frame_angle": theta,
+        "rotor_mean_wind_speed": mean_wind,
+    })
     return new_state, out
 
 

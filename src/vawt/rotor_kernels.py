@@ -50,7 +50,7 @@ from vawt.dynamic_inflow import (
     SMALL_VELOCITY,
     TAU2_RATIO,
     filter_element,
-    filter_weights,
+    filter_ratios,
     tau1_element,
 )
 from vawt.dynamic_stall import oye_element
@@ -61,7 +61,6 @@ from vawt.rotor_records import (  # noqa: F401  (the records are part of this mo
     BladePlacement,
     BladeRows,
     InflowFilter,
-    InflowState,
     PolarTables,
     RotorLoads,
     StallRows,
@@ -70,7 +69,7 @@ from vawt.rotor_records import (  # noqa: F401  (the records are part of this mo
     SurfaceCells,
     SurfaceInflow,
 )
-from vawt.vector_math import atan2_element
+from vawt.vector_math import atan2_element, exp_element
 from vawt.wake_state import corrected_normal_velocity
 
 
@@ -169,15 +168,29 @@ def interpolate_vector(a0, a1, a2, b0, b1, b2, w, magnitude_direction):
     tuple of float
         The three components [m/s].
     """
+    size_a = _size(a0, a1, a2) if magnitude_direction else 0.0
+    size_b = _size(b0, b1, b2) if magnitude_direction else 0.0
+    return _interpolate_sized(a0, a1, a2, b0, b1, b2, size_a, size_b, w, magnitude_direction)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _size(x, y, z):
+    """|(x, y, z)|, the magnitude that :func:`interpolate_vector` interpolates."""
+    return math.sqrt(x * x + y * y + z * z)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _interpolate_sized(a0, a1, a2, b0, b1, b2, size_a, size_b, w, magnitude_direction):
+    """:func:`interpolate_vector` given |a| and |b| (:func:`_size`; not read without
+    ``magnitude_direction``): the blade flow takes them from a pass over the surface elements,
+    one square root per element instead of two per blade."""
     d0 = a0 + w * (b0 - a0)
     d1 = a1 + w * (b1 - a1)
     d2 = a2 + w * (b2 - a2)
     if magnitude_direction:
         size = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
         if size > SMALL_VELOCITY:
-            mag_a = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
-            mag_b = math.sqrt(b0 * b0 + b1 * b1 + b2 * b2)
-            k = (mag_a + w * (mag_b - mag_a)) / size
+            k = (size_a + w * (size_b - size_a)) / size
             return d0 * k, d1 * k, d2 * k
     return d0, d1, d2
 
@@ -225,6 +238,13 @@ def blade_flow(blade, polars, place, inflow):
     # blade whose hi wraps to 0; then the blades whose lo has wrapped), so that the loads are
     # contiguous and the loop vectorizes.
     last = nc - k0 - 1
+    # |V0| and |V_i| of every surface element for the magnitude-direction interpolation
+    size_v0, size_vi = np.zeros((rows, nc)), np.zeros((rows, nc))
+    if magdir:
+        for i in range(rows):
+            for j in range(nc):
+                size_v0[i, j] = _size(v0[0, i, j], v0[1, i, j], v0[2, i, j])
+                size_vi[i, j] = _size(vi[0, i, j], vi[1, i, j], vi[2, i, j])
     runs = ((0, last, k0, k0 + 1), (last, last + 1, k0, k0 + 1 - nc),
             (last + 1, nc, k0 - nc, k0 + 1 - nc))
     for i in range(rows):
@@ -237,13 +257,13 @@ def blade_flow(blade, polars, place, inflow):
                 lo, hi = b + to_lo, b + to_hi
                 cos_b, sin_b = cos_psi[b], sin_psi[b]
                 # V0 and V_i interpolated each on its own (R 3.4)
-                p0, p1, p2 = interpolate_vector(
+                p0, p1, p2 = _interpolate_sized(
                     v0[0, i, lo], v0[1, i, lo], v0[2, i, lo], v0[0, i, hi], v0[1, i, hi],
-                    v0[2, i, hi], w, magdir,
+                    v0[2, i, hi], size_v0[i, lo], size_v0[i, hi], w, magdir,
                 )
-                q0, q1, q2 = interpolate_vector(
+                q0, q1, q2 = _interpolate_sized(
                     vi[0, i, lo], vi[1, i, lo], vi[2, i, lo], vi[0, i, hi], vi[1, i, hi],
-                    vi[2, i, hi], w, magdir,
+                    vi[2, i, hi], size_vi[i, lo], size_vi[i, hi], w, magdir,
                 )
                 u0, u1, u2 = p0 + q0, p1 + q1, p2 + q2
                 wx = cos_b * u0 + sin_b * u1 + own_x  # blade frame,
@@ -497,11 +517,17 @@ def induction_update(surface, place, force, inflow, settings):
             tau_start = tau_start_all[i, j]
             if tau_start > 0.0:
                 tau1 = 2.0 / (1.0 / tau_start + 1.0 / tau1)
-            r1[i, j], r2[i, j], e1[i, j], e2[i, j], g[i, j] = filter_weights(
+            # (P 8) filter_weights(tau1, tau2, dt) in two passes: the ratios here, the
+            # exponentials below (in one loop with the ratios LLVM leaves this loop scalar)
+            r1[i, j], r2[i, j], e1[i, j], e2[i, j], g[i, j] = filter_ratios(
                 tau1, TAU2_RATIO * tau1, dt
-            )  # (P 8)
+            )
     if not dt > 0.0:  # no time passes: V_i and v' unchanged
         return SurfaceInflow(v0, vi.copy(), v_int.copy(), vq, vi.copy(), tau_end)
+    for i in range(rows):
+        for j in range(nc):
+            e1[i, j] = exp_element(e1[i, j])
+            e2[i, j] = exp_element(e2[i, j])
     v_int_new, vi_new = np.empty_like(v_int), np.empty_like(vi)
     for c in range(3):
         for i in range(rows):
@@ -550,9 +576,10 @@ def stall_update(stall, state, flow, dt):
         return out, StallState(s_new, flag_new, state.quasi_steady, flow.tau, memory)
     s_new, q_new = np.empty((rows, nc)), np.empty((rows, nc))
     flag_new, cl = np.empty((rows, nc), dtype=np.int8), np.empty((rows, nc))
-    # Record fields read outside the element loop (a read inside costs a reference count and
-    # keeps the loop scalar); oye_element calls no library function (exp_element), so that
-    # LLVM vectorizes the loop over the blades.
+    # Record fields read outside the element loop (a read inside costs a reference count).
+    # The loop stays scalar (NUMBA_LOOP_VECTORIZE=0 does not change its time): with its
+    # branches converted to selects, a vector form computes every case of oye_element (the
+    # second lag of a sign reversal, the three lift cases) and was measured no faster.
     tau_end, tau_start_all, alpha, cl_q = flow.tau, state.time_constant, flow.alpha, flow.cl
     s_start, flag_start, q_start = state.separation, state.flag, state.quasi_steady
     alpha_zero, slope_pos, slope_neg = stall.alpha_zero, stall.slope_pos, stall.slope_neg
@@ -586,8 +613,8 @@ def step(blade, polars, surface, stall, place, inflow, stall_state, settings, li
     Returns
     -------
     StepResult
-        The angles of attack, the blade forces (3, N_r, N_c) [N], the RotorLoads, and the
-        inflow and the stall state at the end of the step.
+        The angles of attack, the blade forces (3, N_r, N_c) [N], the rotor loads, and the
+        inflow and the stall state at the end of the step, in one flat record.
     """
     inflow = inflow_at_end(surface, inflow, settings)
     flow = blade_flow(blade, polars, place, inflow)
@@ -602,8 +629,8 @@ def step(blade, polars, surface, stall, place, inflow, stall_state, settings, li
     loads = rotor_loads(blade, place, flow, force)
     inflow_end = induction_update(surface, place, force, inflow, settings)
     return StepResult(
-        flow.alpha, force, loads,
-        InflowState(inflow_end.induced, inflow_end.intermediate, inflow_end.quasi_steady,
-                    inflow_end.time_constant),
-        stall_end,
+        flow.alpha, force, loads.thrust, loads.side_force, loads.torque, inflow_end.induced,
+        inflow_end.intermediate, inflow_end.quasi_steady, inflow_end.time_constant,
+        stall_end.separation, stall_end.flag, stall_end.quasi_steady, stall_end.time_constant,
+        stall_end.memory,
     )

@@ -268,29 +268,14 @@ class StallState(NamedTuple):
     memory: np.ndarray
 
 
-class InflowState(NamedTuple):
-    """The TUDk filter's state of every surface element at the end of a step.
-
-    Attributes
-    ----------
-    induced, intermediate, quasi_steady : numpy.ndarray
-        V_i, v' and V_iq, rotor frame [m/s], each (3, N_r, N_c).
-    time_constant : numpy.ndarray
-        tau1 at the end of the step [s], (N_r, N_c).
-    """
-
-    induced: np.ndarray
-    intermediate: np.ndarray
-    quasi_steady: np.ndarray
-    time_constant: np.ndarray
-
-
 class StepResult(NamedTuple):
     """What one compiled rotor step (:func:`vawt.rotor_kernels.step`) returns: the blade forces,
-    the rotor loads and the induction update, and the stall state at the end of the step.
+    the rotor loads, the induction update and the stall state at the end of the step.
 
-    Only the arrays the state and the outputs keep (each array handed back to Python costs about
-    half a microsecond).
+    One flat record of only the arrays the state and the outputs keep: each array handed back
+    to Python costs about a quarter of a microsecond, and each record about as much as three
+    arrays (numba builds it by calling its class in Python), so the loads, the inflow state
+    and the stall state are fields of this record rather than records of their own.
 
     Attributes
     ----------
@@ -298,14 +283,29 @@ class StepResult(NamedTuple):
         Per blade element [rad], (N_r, N_c).
     blade_force : numpy.ndarray
         Force on every blade element, rotor frame [N], (3, N_r, N_c).
-    loads : RotorLoads
-    inflow : InflowState
-    stall : StallState
-        With ``time_constant`` the stall time constant 3.7 c / |V| of this step.
+    thrust, side_force, torque : float
+        :class:`RotorLoads` of the real blades [N], [N], [N m].
+    induced, intermediate, quasi_steady : numpy.ndarray
+        The TUDk filter's V_i, v' and V_iq at the end of the step, rotor frame [m/s], each
+        (3, N_r, N_c).
+    inflow_time_constant : numpy.ndarray
+        tau1 at the end of the step [s], (N_r, N_c).
+    separation, flag, quasi_steady_separation, stall_time_constant, memory : numpy.ndarray
+        The :class:`StallState` at the end of the step, with the stall time constant
+        3.7 c / |V| of this step.
     """
 
     angle_of_attack: np.ndarray
     blade_force: np.ndarray
-    loads: RotorLoads
-    inflow: InflowState
-    stall: StallState
+    thrust: float
+    side_force: float
+    torque: float
+    induced: np.ndarray
+    intermediate: np.ndarray
+    quasi_steady: np.ndarray
+    inflow_time_constant: np.ndarray
+    separation: np.ndarray
+    flag: np.ndarray
+    quasi_steady_separation: np.ndarray
+    stall_time_constant: np.ndarray
+    memory: np.ndarray

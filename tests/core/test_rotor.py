@@ -212,3 +212,23 @@ def test_only_the_rotors_own_array_types_take_the_direct_call(sandia):
             object.__setattr__(changed, field, array)
             assert not rotor._state_is_plain(changed, v0), (field, array.dtype, array.flags)
     assert not rotor._state_is_plain(state, np.zeros((3, 4, 4), dtype=np.float32))
+
+
+def test_the_steps_records_are_those_of_their_constructors(sandia):
+    # vawt.rotor.step builds RotorState and RotorOutputs without their generated __init__
+    # (rotor._record): each must hold every field, in order, and stay frozen.
+    import dataclasses
+
+    model = build_rotor(sandia, rows=4, columns=4, nominal_rotor_speed=OMEGA)
+    state = initial_state(model)
+    for _ in range(3):
+        state, out = step(model, state, 0.01, 8.0, OMEGA)
+    for record in (state, out):
+        cls = type(record)
+        names = [f.name for f in dataclasses.fields(cls)]
+        assert list(vars(record)) == names
+        assert "__post_init__" not in vars(cls) and "__slots__" not in vars(cls)
+        rebuilt = cls(**vars(record))
+        assert all(getattr(rebuilt, n) is getattr(record, n) for n in names)
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            setattr(record, names[0], 0.0)
