@@ -171,23 +171,40 @@ def _lag(s, q0, q1, tau, h):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def oye_element(s, flag, alpha, cl_q, tau, dt, alpha_zero, slope_pos, slope_neg, fs_pos, fs_neg,
-                s_q_start):
-    """One blade element of :func:`oye_advance` (R 2.2); the per-row constants unpacked.
+def oye_lag_element(s, alpha, cl_q, tau, dt, alpha_zero, slope_pos, slope_neg, fs_pos, fs_neg,
+                    s_q_start):
+    """The first part of :func:`oye_element`: s_q and the lag of s over the step (R 2.19-2.20).
 
-    ``s_q_start`` is s_q at the start of the step (NaN: unknown, s_q held at its end value).
+    Without the sign reversal, whose branches keep a loop scalar: the rotor's kernel runs this
+    part over all elements in a vectorized pass and :func:`oye_finish_element` in a second one.
 
     Returns
     -------
-    tuple
-        (s, flag, C_L, s_q) at the end of the step.
+    tuple of float
+        (s after the lag, s_q at the end of the step, s_q at the start of the step).
     """
     d = alpha - alpha_zero
     slope = slope_pos if d > 0.0 else slope_neg
     s_q = quasi_steady_separation_element(cl_q, alpha, alpha_zero, slope, fs_pos, fs_neg)
     q0 = s_q if math.isnan(s_q_start) else s_q_start
-    s_start = s
-    s = _lag(s, q0, s_q, tau, dt)  # (R 2.20), s_q linear over the step
+    return _lag(s, q0, s_q, tau, dt), s_q, q0  # (R 2.20), s_q linear over the step
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def oye_finish_element(s_start, s, s_q, q0, flag, alpha, cl_q, tau, dt, alpha_zero, slope_pos,
+                       slope_neg, fs_pos, fs_neg):
+    """The second part of :func:`oye_element`: the sign reversal and the lift (R 2.2.3, 2.14).
+
+    ``s_start`` is s at the start of the step, ``s``, ``s_q`` and ``q0`` are what
+    :func:`oye_lag_element` returned.
+
+    Returns
+    -------
+    tuple
+        (s, flag, C_L) at the end of the step.
+    """
+    d = alpha - alpha_zero
+    slope = slope_pos if d > 0.0 else slope_neg
     # (R 2.2.3) sign reversal: flag (= sign of s) while alpha - alpha_z and s have opposite
     # signs; once they agree again the flag clears, and if s got there by crossing zero (the
     # flag is then minus the new sign of s) it jumps to s_q.
@@ -206,10 +223,30 @@ def oye_element(s, flag, alpha, cl_q, tau, dt, alpha_zero, slope_pos, slope_neg,
     elif relation < 0:
         flag = sign_s
     if flag != 0 or abs(alpha) > 0.5 * np.pi or cl_q * alpha < 0.0:
-        return s, flag, cl_q, s_q  # deep stall, a reversal, or lift against alpha: quasi-steady
+        return s, flag, cl_q  # deep stall, a reversal, or lift against alpha: quasi-steady
     if alpha <= fs_pos and alpha >= fs_neg:
-        return s, flag, kirchhoff_lift_element(slope, alpha, alpha_zero, s), s_q  # (R 2.14)
-    return s, flag, cl_q * (1.0 + math.sqrt(1.0 - abs(s))) ** 2, s_q  # beyond alpha_FS: boost
+        return s, flag, kirchhoff_lift_element(slope, alpha, alpha_zero, s)  # (R 2.14)
+    return s, flag, cl_q * (1.0 + math.sqrt(1.0 - abs(s))) ** 2  # beyond alpha_FS: boost
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def oye_element(s, flag, alpha, cl_q, tau, dt, alpha_zero, slope_pos, slope_neg, fs_pos, fs_neg,
+                s_q_start):
+    """One blade element of :func:`oye_advance` (R 2.2); the per-row constants unpacked.
+
+    ``s_q_start`` is s_q at the start of the step (NaN: unknown, s_q held at its end value).
+    :func:`oye_lag_element`, then :func:`oye_finish_element`.
+
+    Returns
+    -------
+    tuple
+        (s, flag, C_L, s_q) at the end of the step.
+    """
+    s_lag, s_q, q0 = oye_lag_element(s, alpha, cl_q, tau, dt, alpha_zero, slope_pos, slope_neg,
+                                     fs_pos, fs_neg, s_q_start)
+    s_end, flag, cl = oye_finish_element(s, s_lag, s_q, q0, flag, alpha, cl_q, tau, dt,
+                                         alpha_zero, slope_pos, slope_neg, fs_pos, fs_neg)
+    return s_end, flag, cl, s_q
 
 
 @guvectorize(

@@ -53,7 +53,7 @@ from vawt.dynamic_inflow import (
     filter_ratios,
     tau1_element,
 )
-from vawt.dynamic_stall import oye_element
+from vawt.dynamic_stall import oye_finish_element, oye_lag_element
 from vawt.flow_curvature import effective_angle
 from vawt.polars import lookup_element
 from vawt.rotor_records import (  # noqa: F401  (the records are part of this module's interface)
@@ -576,24 +576,35 @@ def stall_update(stall, state, flow, dt):
         return out, StallState(s_new, flag_new, state.quasi_steady, flow.tau, memory)
     s_new, q_new = np.empty((rows, nc)), np.empty((rows, nc))
     flag_new, cl = np.empty((rows, nc), dtype=np.int8), np.empty((rows, nc))
-    # Record fields read outside the element loop (a read inside costs a reference count).
-    # The loop stays scalar (NUMBA_LOOP_VECTORIZE=0 does not change its time): with its
-    # branches converted to selects, a vector form computes every case of oye_element (the
-    # second lag of a sign reversal, the three lift cases) and was measured no faster.
+    # Record fields read outside the element loops (a read inside costs a reference count).
+    # oye_element in its two parts: the lag (no branches that block LLVM, exp_element) in a
+    # vectorized pass, then the sign reversal and the lift in a scalar one, whose second lag
+    # runs only where s jumps. In one loop the element stayed scalar (NUMBA_LOOP_VECTORIZE=0
+    # did not change its time), and written with selects it computed every case and was no
+    # faster; the two passes take half the time of the one loop.
     tau_end, tau_start_all, alpha, cl_q = flow.tau, state.time_constant, flow.alpha, flow.cl
     s_start, flag_start, q_start = state.separation, state.flag, state.quasi_steady
     alpha_zero, slope_pos, slope_neg = stall.alpha_zero, stall.slope_pos, stall.slope_neg
     fs_pos, fs_neg = stall.fs_pos, stall.fs_neg
-    for i in range(rows):
+    tau_mean, s_lag, q0 = np.empty((rows, nc)), np.empty((rows, nc)), np.empty((rows, nc))
+    for i in range(rows):  # the lag: vectorized
         az, sp, sn, fp, fn = alpha_zero[i], slope_pos[i], slope_neg[i], fs_pos[i], fs_neg[i]
         for b in range(nc):
             tau = tau_end[i, b]
             tau_start = tau_start_all[i, b]
             if tau_start > 0.0:
                 tau = 2.0 / (1.0 / tau_start + 1.0 / tau)
-            s_new[i, b], flag_new[i, b], cl[i, b], q_new[i, b] = oye_element(
-                s_start[i, b], flag_start[i, b], alpha[i, b], cl_q[i, b], tau, dt, az, sp, sn,
-                fp, fn, q_start[i, b],
+            tau_mean[i, b] = tau
+            s_lag[i, b], q_new[i, b], q0[i, b] = oye_lag_element(
+                s_start[i, b], alpha[i, b], cl_q[i, b], tau, dt, az, sp, sn, fp, fn,
+                q_start[i, b],
+            )
+    for i in range(rows):  # the sign reversal and the lift: scalar
+        az, sp, sn, fp, fn = alpha_zero[i], slope_pos[i], slope_neg[i], fs_pos[i], fs_neg[i]
+        for b in range(nc):
+            s_new[i, b], flag_new[i, b], cl[i, b] = oye_finish_element(
+                s_start[i, b], s_lag[i, b], q_new[i, b], q0[i, b], flag_start[i, b], alpha[i, b],
+                cl_q[i, b], tau_mean[i, b], dt, az, sp, sn, fp, fn,
             )
     out = BladeFlow(flow.vx, flow.vy, flow.speed, flow.alpha, cl, flow.cd, flow.cm, flow.tau)
     return out, StallState(s_new, flag_new, q_new, flow.tau, state.memory)
