@@ -53,7 +53,7 @@ from vawt.dynamic_inflow import (
     filter_ratios,
     tau1_element,
 )
-from vawt.dynamic_stall import oye_element
+from vawt.dynamic_stall import oye_finish_element, oye_lag_element
 from vawt.flow_curvature import effective_angle
 from vawt.polars import lookup_element
 from vawt.rotor_records import (  # noqa: F401  (the records are part of this module's interface)
@@ -61,7 +61,6 @@ from vawt.rotor_records import (  # noqa: F401  (the records are part of this mo
     BladePlacement,
     BladeRows,
     InflowFilter,
-    InflowState,
     PolarTables,
     RotorLoads,
     StallRows,
@@ -70,6 +69,7 @@ from vawt.rotor_records import (  # noqa: F401  (the records are part of this mo
     SurfaceCells,
     SurfaceInflow,
 )
+from vawt.vector_math import atan2_element, exp_element
 from vawt.wake_state import corrected_normal_velocity
 
 
@@ -168,15 +168,29 @@ def interpolate_vector(a0, a1, a2, b0, b1, b2, w, magnitude_direction):
     tuple of float
         The three components [m/s].
     """
+    size_a = _size(a0, a1, a2) if magnitude_direction else 0.0
+    size_b = _size(b0, b1, b2) if magnitude_direction else 0.0
+    return _interpolate_sized(a0, a1, a2, b0, b1, b2, size_a, size_b, w, magnitude_direction)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _size(x, y, z):
+    """|(x, y, z)|, the magnitude that :func:`interpolate_vector` interpolates."""
+    return math.sqrt(x * x + y * y + z * z)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _interpolate_sized(a0, a1, a2, b0, b1, b2, size_a, size_b, w, magnitude_direction):
+    """:func:`interpolate_vector` given |a| and |b| (:func:`_size`; not read without
+    ``magnitude_direction``): the blade flow takes them from a pass over the surface elements,
+    one square root per element instead of two per blade."""
     d0 = a0 + w * (b0 - a0)
     d1 = a1 + w * (b1 - a1)
     d2 = a2 + w * (b2 - a2)
     if magnitude_direction:
         size = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
         if size > SMALL_VELOCITY:
-            mag_a = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
-            mag_b = math.sqrt(b0 * b0 + b1 * b1 + b2 * b2)
-            k = (mag_a + w * (mag_b - mag_a)) / size
+            k = (size_a + w * (size_b - size_a)) / size
             return d0 * k, d1 * k, d2 * k
     return d0, d1, d2
 
@@ -213,9 +227,9 @@ def blade_flow(blade, polars, place, inflow):
     re_factor, tau_factor = blade.reynolds_factor, blade.tau_factor
     row_polar, sizes = polars.row_polar, polars.sizes
     # Passes over rows of blades: the interpolation and the projection on the airfoil axes, then
-    # |V| and the time constant (no calls: LLVM vectorizes them), then the angle and the polar
-    # look-up (a call to atan2 and a table index per element). Record fields are read outside
-    # the element loops (each read inside one would cost a reference count).
+    # |V|, the time constant and the angle (no calls, atan2_element is arithmetic only: LLVM
+    # vectorizes them), then the polar look-up (a table index per element). Record fields are
+    # read outside the element loops (each read inside one would cost a reference count).
     cos_psi, sin_psi = np.empty(nc), np.empty(nc)
     for b in range(nc):
         cos_psi[b], sin_psi[b] = math.cos(psi0 + b * dpsi), math.sin(psi0 + b * dpsi)
@@ -224,6 +238,13 @@ def blade_flow(blade, polars, place, inflow):
     # blade whose hi wraps to 0; then the blades whose lo has wrapped), so that the loads are
     # contiguous and the loop vectorizes.
     last = nc - k0 - 1
+    # |V0| and |V_i| of every surface element for the magnitude-direction interpolation
+    size_v0, size_vi = np.zeros((rows, nc)), np.zeros((rows, nc))
+    if magdir:
+        for i in range(rows):
+            for j in range(nc):
+                size_v0[i, j] = _size(v0[0, i, j], v0[1, i, j], v0[2, i, j])
+                size_vi[i, j] = _size(vi[0, i, j], vi[1, i, j], vi[2, i, j])
     runs = ((0, last, k0, k0 + 1), (last, last + 1, k0, k0 + 1 - nc),
             (last + 1, nc, k0 - nc, k0 + 1 - nc))
     for i in range(rows):
@@ -236,13 +257,13 @@ def blade_flow(blade, polars, place, inflow):
                 lo, hi = b + to_lo, b + to_hi
                 cos_b, sin_b = cos_psi[b], sin_psi[b]
                 # V0 and V_i interpolated each on its own (R 3.4)
-                p0, p1, p2 = interpolate_vector(
+                p0, p1, p2 = _interpolate_sized(
                     v0[0, i, lo], v0[1, i, lo], v0[2, i, lo], v0[0, i, hi], v0[1, i, hi],
-                    v0[2, i, hi], w, magdir,
+                    v0[2, i, hi], size_v0[i, lo], size_v0[i, hi], w, magdir,
                 )
-                q0, q1, q2 = interpolate_vector(
+                q0, q1, q2 = _interpolate_sized(
                     vi[0, i, lo], vi[1, i, lo], vi[2, i, lo], vi[0, i, hi], vi[1, i, hi],
-                    vi[2, i, hi], w, magdir,
+                    vi[2, i, hi], size_vi[i, lo], size_vi[i, hi], w, magdir,
                 )
                 u0, u1, u2 = p0 + q0, p1 + q1, p2 + q2
                 wx = cos_b * u0 + sin_b * u1 + own_x  # blade frame,
@@ -250,24 +271,22 @@ def blade_flow(blade, polars, place, inflow):
                 vx[i, b] = wx * c0 + wy * c1 + u2 * c2
                 vy[i, b] = wx * n0 + wy * n1 + u2 * n2
     for i in range(rows):
-        row_tau = tau_factor[i]
+        row_tau, curvature = tau_factor[i], blade.curvature_length[i]
         for b in range(nc):
             x, y = vx[i, b], vy[i, b]
             v = math.sqrt(x * x + y * y)
             speed[i, b] = v
             tau[i, b] = row_tau / max(v, SMALL_VELOCITY)
+            # (FC 1); unchanged for a curvature length of 0
+            alpha[i, b] = effective_angle(atan2_element(y, x), omega, curvature, v,
+                                          SMALL_VELOCITY)
     for i in range(rows):
         t = row_polar[i]
         coefficients, reynolds, n_re = polars.coefficients[t], polars.reynolds[t], sizes[t]
-        curvature, row_re = blade.curvature_length[i], re_factor[i]
+        row_re = re_factor[i]
         for b in range(nc):
-            v = speed[i, b]
-            a = effective_angle(math.atan2(vy[i, b], vx[i, b]), omega, curvature, v,
-                                SMALL_VELOCITY)
-            # (FC 1); unchanged for a curvature length of 0
-            cl[i, b], cd[i, b], cm[i, b] = lookup_element(coefficients, reynolds, n_re, a,
-                                                          v * row_re)
-            alpha[i, b] = a
+            cl[i, b], cd[i, b], cm[i, b] = lookup_element(coefficients, reynolds, n_re,
+                                                          alpha[i, b], speed[i, b] * row_re)
     return BladeFlow(vx, vy, speed, alpha, cl, cd, cm, tau)
 
 
@@ -473,8 +492,8 @@ def induction_update(surface, place, force, inflow, settings):
     v_int, vq_start, tau_start_all = inflow.intermediate, inflow.quasi_steady, inflow.time_constant
     radius, scale, dt = settings.radius, settings.scale, settings.dt
     # In passes over contiguous rows, each small enough for LLVM to vectorize (the element
-    # functions are inlined; the exp calls of the filter weights have a pass of their own):
-    # four times as fast as one loop per element.
+    # functions are inlined and call no library function): four times as fast as one loop
+    # per element.
     w, k0 = place.w, place.k0
     force_surface = np.empty((3, rows, nc))
     for j in range(nc):
@@ -498,8 +517,8 @@ def induction_update(surface, place, force, inflow, settings):
             tau_start = tau_start_all[i, j]
             if tau_start > 0.0:
                 tau1 = 2.0 / (1.0 / tau_start + 1.0 / tau1)
-            # (P 8) filter_weights(tau1, tau2, dt) in two passes: the ratios here, the exp
-            # calls (which LLVM does not vectorize) below
+            # (P 8) filter_weights(tau1, tau2, dt) in two passes: the ratios here, the
+            # exponentials below (in one loop with the ratios LLVM leaves this loop scalar)
             r1[i, j], r2[i, j], e1[i, j], e2[i, j], g[i, j] = filter_ratios(
                 tau1, TAU2_RATIO * tau1, dt
             )
@@ -507,8 +526,8 @@ def induction_update(surface, place, force, inflow, settings):
         return SurfaceInflow(v0, vi.copy(), v_int.copy(), vq, vi.copy(), tau_end)
     for i in range(rows):
         for j in range(nc):
-            e1[i, j] = math.exp(e1[i, j])
-            e2[i, j] = math.exp(e2[i, j])
+            e1[i, j] = exp_element(e1[i, j])
+            e2[i, j] = exp_element(e2[i, j])
     v_int_new, vi_new = np.empty_like(v_int), np.empty_like(vi)
     for c in range(3):
         for i in range(rows):
@@ -557,16 +576,35 @@ def stall_update(stall, state, flow, dt):
         return out, StallState(s_new, flag_new, state.quasi_steady, flow.tau, memory)
     s_new, q_new = np.empty((rows, nc)), np.empty((rows, nc))
     flag_new, cl = np.empty((rows, nc), dtype=np.int8), np.empty((rows, nc))
-    for i in range(rows):
+    # Record fields read outside the element loops (a read inside costs a reference count).
+    # oye_element in its two parts: the lag (no branches that block LLVM, exp_element) in a
+    # vectorized pass, then the sign reversal and the lift in a scalar one, whose second lag
+    # runs only where s jumps. In one loop the element stayed scalar (NUMBA_LOOP_VECTORIZE=0
+    # did not change its time), and written with selects it computed every case and was no
+    # faster; the two passes take half the time of the one loop.
+    tau_end, tau_start_all, alpha, cl_q = flow.tau, state.time_constant, flow.alpha, flow.cl
+    s_start, flag_start, q_start = state.separation, state.flag, state.quasi_steady
+    alpha_zero, slope_pos, slope_neg = stall.alpha_zero, stall.slope_pos, stall.slope_neg
+    fs_pos, fs_neg = stall.fs_pos, stall.fs_neg
+    tau_mean, s_lag, q0 = np.empty((rows, nc)), np.empty((rows, nc)), np.empty((rows, nc))
+    for i in range(rows):  # the lag: vectorized
+        az, sp, sn, fp, fn = alpha_zero[i], slope_pos[i], slope_neg[i], fs_pos[i], fs_neg[i]
         for b in range(nc):
-            tau = flow.tau[i, b]
-            tau_start = state.time_constant[i, b]
+            tau = tau_end[i, b]
+            tau_start = tau_start_all[i, b]
             if tau_start > 0.0:
                 tau = 2.0 / (1.0 / tau_start + 1.0 / tau)
-            s_new[i, b], flag_new[i, b], cl[i, b], q_new[i, b] = oye_element(
-                state.separation[i, b], state.flag[i, b], flow.alpha[i, b], flow.cl[i, b], tau,
-                dt, stall.alpha_zero[i], stall.slope_pos[i], stall.slope_neg[i],
-                stall.fs_pos[i], stall.fs_neg[i], state.quasi_steady[i, b],
+            tau_mean[i, b] = tau
+            s_lag[i, b], q_new[i, b], q0[i, b] = oye_lag_element(
+                s_start[i, b], alpha[i, b], cl_q[i, b], tau, dt, az, sp, sn, fp, fn,
+                q_start[i, b],
+            )
+    for i in range(rows):  # the sign reversal and the lift: scalar
+        az, sp, sn, fp, fn = alpha_zero[i], slope_pos[i], slope_neg[i], fs_pos[i], fs_neg[i]
+        for b in range(nc):
+            s_new[i, b], flag_new[i, b], cl[i, b] = oye_finish_element(
+                s_start[i, b], s_lag[i, b], q_new[i, b], q0[i, b], flag_start[i, b], alpha[i, b],
+                cl_q[i, b], tau_mean[i, b], dt, az, sp, sn, fp, fn,
             )
     out = BladeFlow(flow.vx, flow.vy, flow.speed, flow.alpha, cl, flow.cd, flow.cm, flow.tau)
     return out, StallState(s_new, flag_new, q_new, flow.tau, state.memory)
@@ -586,8 +624,8 @@ def step(blade, polars, surface, stall, place, inflow, stall_state, settings, li
     Returns
     -------
     StepResult
-        The angles of attack, the blade forces (3, N_r, N_c) [N], the RotorLoads, and the
-        inflow and the stall state at the end of the step.
+        The angles of attack, the blade forces (3, N_r, N_c) [N], the rotor loads, and the
+        inflow and the stall state at the end of the step, in one flat record.
     """
     inflow = inflow_at_end(surface, inflow, settings)
     flow = blade_flow(blade, polars, place, inflow)
@@ -602,8 +640,8 @@ def step(blade, polars, surface, stall, place, inflow, stall_state, settings, li
     loads = rotor_loads(blade, place, flow, force)
     inflow_end = induction_update(surface, place, force, inflow, settings)
     return StepResult(
-        flow.alpha, force, loads,
-        InflowState(inflow_end.induced, inflow_end.intermediate, inflow_end.quasi_steady,
-                    inflow_end.time_constant),
-        stall_end,
+        flow.alpha, force, loads.thrust, loads.side_force, loads.torque, inflow_end.induced,
+        inflow_end.intermediate, inflow_end.quasi_steady, inflow_end.time_constant,
+        stall_end.separation, stall_end.flag, stall_end.quasi_steady, stall_end.time_constant,
+        stall_end.memory,
     )
