@@ -6,8 +6,8 @@ Lines: CPU time per step (best of five, time.process_time: other processes on a 
 do not count) for 20x36 and 40x72 elements (Sandia 17 m) and for 2x4 (the cost per step that
 does not scale with the elements: Python, the records, the call), the 20x36 step with every
 addition of issue 11 on (flow curvature, high induction, end losses, two struts per blade and a
-column; goal within 10 % of the plain step), the 20x36 step with the bilinear Reynolds look-up
-instead of the Sandia 17 m file's "breakpoints" tables, and simulated seconds per second for
+column; goal within 10 % of the plain step), the 20x36 step with the author's "breakpoints"
+Reynolds blend instead of the bundled file's bilinear look-up, and simulated seconds per second for
 the Sandia 17 m at 20x36, dt = 0.01 s (goal: >= 150, issue 10 item 6), with its ratio to the
 goal and to the author's Fortran program.
 """
@@ -50,9 +50,8 @@ def with_every_addition(turbine):
 def with_reynolds_interpolation(turbine, scheme):
     """The turbine with its NACA 0012 library re-read with ``reynolds_interpolation = scheme``.
 
-    The Sandia 17 m file selects the author's ``"breakpoints"`` (a paper case): its look-up
-    grid has 53 Reynolds numbers instead of the library's 7, which costs the rotor step the
-    longer search for the bracket (issue 11: must stay small).
+    With ``"breakpoints"`` (the author's blend) the look-up grid has 53 Reynolds numbers
+    instead of the library's 7: a larger table, which costs the rotor step cache misses.
     """
     tables, extension = read_merz_library(
         models_dir() / "airfoils" / "merz_AirfoilLibrary_NACA0012.dat", "naca0012")
@@ -94,8 +93,9 @@ def main():
     t40 = time_steps(40, 72, max(args.steps // 4, 100))
     t2 = time_steps(2, 4, args.steps)
     tall = time_steps(20, 36, args.steps, turbine=with_every_addition(load_turbine("sandia17m")))
-    tgrid = time_steps(20, 36, args.steps,
-                       turbine=with_reynolds_interpolation(load_turbine("sandia17m"), "grid"))
+    tblend = time_steps(
+        20, 36, args.steps,
+        turbine=with_reynolds_interpolation(load_turbine("sandia17m"), "breakpoints"))
     print(f"rotor step 20x36 (720 elements):   {t20 * 1e6:8.1f} us")
     print(
         f"rotor step 40x72 (2880 elements):  {t40 * 1e6:8.1f} us  ({t40 / t20:.2f}x the 20x36 step)"
@@ -114,8 +114,8 @@ def main():
         f"(+{(tall / t20 - 1) * 100:.0f} % for the options, struts and column; goal <= 10 %)"
     )
     print(
-        f"rotor step 20x36, Reynolds 'grid':  {tgrid * 1e6:8.1f} us  "
-        f"(the bundled file's 'breakpoints' tables: {(t20 / tgrid - 1) * 100:+.0f} %)"
+        f"rotor step 20x36, 'breakpoints':    {tblend * 1e6:8.1f} us  "
+        f"({(tblend / t20 - 1) * 100:+.0f} % for the author's Reynolds blend)"
     )
     print(
         f"Sandia 17 m 20x36 dt=0.01 s:       {rate:8.1f} simulated s per wall s "

@@ -398,9 +398,17 @@ def lookup_element(coefficients, reynolds_grid, n_re, alpha, reynolds):
     # The index is held inside the table (NaN -> 0); the weight keeps fa, so NaN propagates.
     ia = int(min(fa, n_alpha - 2.0)) if fa > 0.0 else 0
     wa = fa - ia
-    ir = 0  # bracket: the last table below ``reynolds``, held to [0, n_re - 2] (clamping)
-    while ir < n_re - 2 and reynolds_grid[ir + 1] < reynolds:
-        ir += 1
+    # Bracket: the last table below ``reynolds``, held to [0, n_re - 2] (clamping; NaN -> 0).
+    # Bisection, not a linear scan: the "breakpoints" tables of a library hold tens of Reynolds
+    # numbers (53 for the NACA 0012 library), and this runs once per element and step.
+    ir = 0
+    top = n_re - 2
+    while ir < top:
+        mid = (ir + top + 1) >> 1
+        if reynolds_grid[mid] < reynolds:
+            ir = mid
+        else:
+            top = mid - 1
     re0 = reynolds_grid[ir]
     wr = min(max((reynolds - re0) / (reynolds_grid[ir + 1] - re0), 0.0), 1.0)
     c0, c1 = coefficients[ir], coefficients[ir + 1]

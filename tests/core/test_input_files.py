@@ -65,7 +65,7 @@ def test_unknown_reynolds_interpolation(tmp_path):
     for value in ('"index"', "1"):
         _expect(
             _variant(tmp_path, lambda t, v=value: t.replace(
-                'reynolds_interpolation = "breakpoints"', f"reynolds_interpolation = {v}")),
+                'reynolds_interpolation = "grid"', f"reynolds_interpolation = {v}")),
             "airfoils.naca0012.reynolds_interpolation", "'grid'", "'breakpoints'",
         )
 

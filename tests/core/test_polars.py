@@ -50,6 +50,28 @@ def test_reynolds_interpolation_is_linear_and_clamped():
     np.testing.assert_allclose(below, np.interp(a, tables[0].alpha, tables[0].cl), atol=1e-12)
 
 
+def test_reynolds_bracket_of_every_table_pair():
+    """The bracket search (a bisection) finds each pair of the NACA 0018 file's tables.
+
+    Each Reynolds number between two neighbouring tables, on a table, below the first and
+    above the last gives the linear blend of the bracketing tables (checked against np.interp
+    on the tables themselves), for every pair, so an off-by-one bracket cannot pass.
+    """
+    tables = read_cactus(AIRFOILS / "NACA_0018.dat")
+    polar = build_polar("naca0018", "NACA_0018.dat", tables, aspect_ratio=10.0)
+    a = np.radians(np.array([-12.0, 3.0, 8.0]))
+    res = np.array([t.reynolds for t in tables])
+    probes = np.concatenate([0.3 * res[:-1] + 0.7 * res[1:], res, [res[0] / 2, res[-1] * 2]])
+    for re in probes:
+        k = int(np.clip(np.searchsorted(res, re) - 1, 0, len(res) - 2))
+        w = np.clip((re - res[k]) / (res[k + 1] - res[k]), 0.0, 1.0)
+        expect = ((1 - w) * np.interp(a, tables[k].alpha, tables[k].cl)
+                  + w * np.interp(a, tables[k + 1].alpha, tables[k + 1].cl))
+        # 1e-9: the 0.1 deg grid holds the whole-degree breakpoints up to index rounding
+        np.testing.assert_allclose(lookup(polar, a, np.full(3, re))[0], expect, atol=1e-9)
+    assert np.isnan(lookup(polar, a, np.full(3, np.nan))[0]).all()  # NaN Re: NaN, no bad index
+
+
 def test_extension_is_continuous_at_the_matching_point(naca0012):
     tables, ext = read_merz_library(AIRFOILS / "merz_AirfoilLibrary_NACA0012.dat", "naca0012")
     assert ext is not None
