@@ -44,9 +44,11 @@ What pythonfmu 0.7.0 does, and what this class does about it
 """
 
 import copy
+import ctypes
 import hashlib
 import importlib
 import math
+import operator
 import os
 import sys
 import threading
@@ -62,6 +64,12 @@ from pythonfmu.enums import Fmi2Status
 #: Hidden Integer value reference through which the status shim reads the status a slave asks
 #: for (fmi2OK = 0, fmi2Discard = 2, fmi2Error = 3). Must equal SHIM_STATUS_VR of the shim.
 STATUS_VALUE_REFERENCE = 2147483000
+#: Hidden String value reference through which the shim hands the slave the address of the
+#: status word it reads instead (:class:`_StatusWord`). Must equal SHIM_WORD_VR of the shim.
+STATUS_WORD_VALUE_REFERENCE = 2147483001
+#: Written into the word's ``magic`` once the slave keeps ``status`` up to date. Must equal
+#: SHIM_WORD_MAGIC of the shim.
+STATUS_WORD_MAGIC = 0x56415754
 
 OK, DISCARD, ERROR = int(Fmi2Status.ok), int(Fmi2Status.discard), int(Fmi2Status.error)
 #: Status read by the shim after fmi2SetFMUstate when the slave refused the state: the shim
@@ -359,6 +367,28 @@ class InitialOutput:
         obj.__dict__[self.slot] = value
 
 
+class _StatusWord(ctypes.Structure):
+    """The shim's StatusWord (fmus/shim/fmi2_status_shim.c): the status the slave asks for."""
+
+    _fields_ = (("status", ctypes.c_int32), ("magic", ctypes.c_int32))
+
+
+#: Largest finite double: the bound that stands for an open end of a range in the fast input
+#: check (a comparison with it is False for +-inf and NaN, as math.isfinite would say).
+_HUGE = sys.float_info.max
+#: Most distinct value-reference lists whose getters get_real keeps.
+_GETTERS = 64
+
+
+def _getter(names):
+    """A function of an object giving the tuple of its attributes ``names`` (attrgetter gives
+    a bare value for one name)."""
+    if len(names) == 1:
+        one = operator.attrgetter(names[0])
+        return lambda obj: (one(obj),)
+    return operator.attrgetter(*names) if names else lambda obj: ()
+
+
 def _pythonfmu_variable(v: Variable):
     variability = Fmi2Variability.fixed if v.causality == "parameter" else (
         Fmi2Variability.continuous if v.kind == "Real" else Fmi2Variability.discrete
@@ -377,6 +407,8 @@ class VawtSlave(Fmi2Slave):
 
     #: The FMU's variables, in modelDescription order.
     VARIABLES: tuple = ()
+    #: The shim's status word (:class:`_StatusWord`) once the shim handed over its address.
+    _word = None
     #: DefaultExperiment (start, stop, step) [s].
     DEFAULT_EXPERIMENT = (0.0, 60.0, 0.1)
     author = "vawt-cosim contributors"
@@ -411,6 +443,36 @@ class VawtSlave(Fmi2Slave):
                         for v in self._spec if v.kind in ("Real", "Integer")}
         self._output_names = [v.name for v in self._spec
                               if v.causality == "output" and v.kind == "Real"]
+        self._outputs = _getter(self._output_names)
+        self._getters = {}  # tuple of value references -> attrgetter (get_real)
+        #: value reference -> (name, lower, upper) of the Real inputs, for set_real after
+        #: initialisation (:meth:`_input_checks`); None until built for the installed models.
+        self._fast_inputs = None
+        #: True while every input has passed check_inputs' checks (at do_step or when set)
+        self._inputs_valid = False
+
+    @property
+    def _status(self):
+        """The status the host should see (OK, DISCARD or ERROR), also in the shim's word."""
+        return self.__dict__["_status_value"]
+
+    @_status.setter
+    def _status(self, value):
+        self.__dict__["_status_value"] = value
+        if self._word is not None:
+            self._word.status = value
+
+    def _share_status(self, address):
+        """Write the status into the shim's word at ``address`` (a C pointer as text) from now on.
+
+        The shim calls this once per instance (fmi2Instantiate, fmi2Reset), through the hidden
+        :data:`STATUS_WORD_VALUE_REFERENCE` that it refuses from hosts; it then reads the status
+        there after each call, instead of calling get_integer(:data:`STATUS_VALUE_REFERENCE`).
+        """
+        word = _StatusWord.from_address(int(address, 16))
+        word.status = self._status
+        word.magic = STATUS_WORD_MAGIC
+        self._word = word
 
     # -- to be provided by the slaves -----------------------------------------------------------
 
@@ -427,9 +489,33 @@ class VawtSlave(Fmi2Slave):
         raise NotImplementedError
 
     def check_inputs(self):
-        """Raise :class:`VariableError` for a bad input (default: every Real input finite)."""
+        """Raise :class:`VariableError` for a bad input (default: every Real input finite).
+
+        Called by do_step unless every input was set since through set_real's fast path, which
+        accepts only finite values within the declared ranges and :meth:`input_limits`: an
+        override must check nothing beyond these.
+        """
         for name, unit in self._real_inputs:
             check_finite(name, getattr(self, name), unit)
+
+    def input_limits(self):
+        """Bounds {name: (lower, upper)} that :meth:`check_inputs` puts on Real inputs beyond
+        their declared ranges, for the installed models (default: none)."""
+        return {}
+
+    def _input_checks(self):
+        """Value reference -> (name, lower, upper) of the Real inputs: the declared range within
+        :meth:`input_limits`, open ends as +-:data:`_HUGE` (so that +-inf and NaN fail)."""
+        limits = self.input_limits()
+        checks = {}
+        for vr, name in self._names["Real"].items():
+            if vr not in self._settable_run or hasattr(type(self), name):
+                continue  # (a class attribute may be a descriptor: set it by the checked path)
+            lower, upper, _ = self._ranges[name]
+            extra_lower, extra_upper = limits.get(name, (-math.inf, math.inf))
+            lower, upper = max(lower, extra_lower, -_HUGE), min(upper, extra_upper, _HUGE)
+            checks[vr] = (name, lower, upper)
+        return checks
 
     #: Attributes holding what the parameters build (modules, frozen model records): saved by
     #: reference in a state, rebuilt by :meth:`build_models` when a deserialised state is set.
@@ -521,6 +607,7 @@ class VawtSlave(Fmi2Slave):
         pass
 
     def exit_initialization_mode(self):
+        self._fast_inputs, self._inputs_valid = None, False
         try:
             self.initialize(self._start_time)
             self._time = self._start_time
@@ -536,6 +623,10 @@ class VawtSlave(Fmi2Slave):
     def _check_outputs(self, where):
         """Raise :class:`VariableError` naming the first non-finite output, the parameters and
         inputs that led there and the state (:meth:`describe_state`)."""
+        # One sum first: it is finite when every output is (NaN and inf propagate); only when
+        # it is not (or finite values overflow it) are the outputs looked at one by one.
+        if math.isfinite(sum(self._outputs(self))):
+            return
         for name in self._output_names:
             value = getattr(self, name)
             if not math.isfinite(value):
@@ -547,9 +638,11 @@ class VawtSlave(Fmi2Slave):
                                     f"{given}" + (f"; state: {state}" if state else ""))
 
     def do_step(self, current_time, step_size):
-        if self._status == ERROR:
+        status = self._status
+        if status == ERROR:
             return self._fail(ERROR, f"do_step refused after an earlier error: {self._error}")
-        self._status = OK
+        if status != OK:  # (a write of the property costs 0.2 us)
+            self._status = OK
         try:
             if not self._initialized:
                 raise RuntimeError("do_step called before exit_initialization_mode")
@@ -561,7 +654,9 @@ class VawtSlave(Fmi2Slave):
                     "currentCommunicationPoint", current_time,
                     f"the end of the last step, t = {self._time!r} s (a step continues the "
                     "previous one; to go back, restore a state saved with fmi2GetFMUstate)")
-            self.check_inputs()
+            if not self._inputs_valid:  # else set_real checked every input as it was set
+                self.check_inputs()
+                self._inputs_valid = True
         except Exception as exc:
             where = f"do_step(t={current_time}, dt={step_size})"
             return self._fail(ERROR, self._explain(exc, where))
@@ -574,14 +669,16 @@ class VawtSlave(Fmi2Slave):
         self._time = current_time + step_size
         try:
             self._check_outputs(f"do_step(t={current_time}, dt={step_size})")
-        except VariableError as exc:
-            return self._fail(ERROR, f"do_step(t={current_time}, dt={step_size}): {exc}")
+        except Exception as exc:  # also an output that is not a number (TypeError)
+            return self._fail(ERROR, self._explain(exc, f"do_step(t={current_time}, "
+                                                        f"dt={step_size})"))
         return True
 
     # Fast, guarded variable access (pythonfmu's versions re-check types per call and let
     # exceptions through, which would be fatal).
 
     def _set(self, kind, vrs, values):
+        self._inputs_valid = False
         allowed = self._settable_run if self._initialized else self._settable_init
         names = self._names[kind]
         for vr, value in zip(vrs, values, strict=True):
@@ -601,12 +698,39 @@ class VawtSlave(Fmi2Slave):
 
     def get_real(self, vrs):
         try:
-            names = self._names["Real"]
-            return [float(getattr(self, names[vr])) for vr in vrs]
+            key = tuple(vrs)
+            getter = self._getters.get(key)
+            if getter is None:
+                names = self._names["Real"]
+                getter = _getter([names[vr] for vr in key])
+                if len(self._getters) < _GETTERS:
+                    self._getters[key] = getter
+            # no float() of each: every Real holds a number (set_real stores floats, a restored
+            # state is checked, outputs pass _check_outputs' sum at each step), which pythonfmu
+            # converts with PyFloat_AsDouble; converting here cost 0.7 us of 1.7 for 7 values
+            return list(getter(self))
         except Exception:
             return self._access_failed("get_real", vrs, math.nan)
 
     def set_real(self, vrs, values):
+        # Fast path after initialisation: Real inputs whose values pass every check of
+        # check_inputs (:meth:`_input_checks`), so do_step need not check them again. Anything
+        # else takes the checked path below, which names what is wrong.
+        checks = self._fast_inputs
+        if checks is None and self._initialized:
+            checks = self._fast_inputs = self._input_checks()
+        if checks is not None:
+            state = self.__dict__
+            try:
+                for vr, value in zip(vrs, values, strict=True):
+                    name, lower, upper = checks[vr]
+                    if not (type(value) is float and lower <= value <= upper):
+                        break
+                    state[name] = value
+                else:
+                    return
+            except (KeyError, TypeError, ValueError):
+                pass
         try:
             self._set("Real", vrs, [float(v) for v in values])
         except VariableError as exc:
@@ -642,6 +766,12 @@ class VawtSlave(Fmi2Slave):
             return self._access_failed("get_string", vrs, "")
 
     def set_string(self, vrs, values):
+        if len(vrs) == 1 and vrs[0] == STATUS_WORD_VALUE_REFERENCE:
+            try:
+                self._share_status(values[0])
+            except Exception:  # the shim then asks through STATUS_VALUE_REFERENCE
+                self._word = None
+            return
         try:
             self._set("String", vrs, [str(v) for v in values])
         except VariableError as exc:
@@ -709,6 +839,7 @@ class VawtSlave(Fmi2Slave):
             self._model_key = state.model_key
             (self._status, self._error, self._start_time, self._stop_time, self._time,
              self._initialized) = state.flags
+            self._fast_inputs, self._inputs_valid = None, False
         except Exception as exc:
             self._fail(ERROR, self._explain(exc, "set FMU state"))
 

@@ -237,6 +237,11 @@ fmi2Error at fmi2ExitInitializationMode, naming the parameter and the allowed va
         check_range("wind_speed", self.wind_speed, *WIND_SPEED_RANGE, "m/s")
         self._check_rotor_speed(self.rotor_speed, self._model.outer_radius)
 
+    def input_limits(self):
+        # what check_inputs checks, for set_real's fast path (VawtSlave._input_checks)
+        limit = MAX_TIP_SPEED / self._model.outer_radius
+        return {"wind_speed": WIND_SPEED_RANGE, "rotor_speed": (-limit, limit)}
+
     MODEL_ATTRIBUTES = ("_core", "_model")
     #: _nominal: the wind and rotor speed at initialisation, which fix the stall constants.
     STATE_ATTRIBUTES = ("_state", "_nominal")

@@ -9,10 +9,17 @@
  * libpythonfmu-export.so) and forwards every FMI function to it, with three changes:
  *
  *  1. Status. After the calls a slave can fail in (fmi2EnterInitializationMode,
- *     fmi2ExitInitializationMode, fmi2DoStep when it returned fmi2Discard, fmi2SetInteger,
- *     fmi2SetBoolean, fmi2SetString, fmi2GetFMUstate, fmi2SetFMUstate) the shim reads the status
- *     the slave requests through a hidden Integer value reference (SHIM_STATUS_VR; the slave
- *     answers it in get_integer) and returns fmi2Error when the slave asks for it.
+ *     fmi2ExitInitializationMode, fmi2DoStep when it returned fmi2Discard, fmi2SetReal,
+ *     fmi2SetInteger, fmi2SetBoolean, fmi2SetString, fmi2GetFMUstate, fmi2SetFMUstate) the shim
+ *     reads the status the slave requests and returns fmi2Error when the slave asks for it. The
+ *     status comes from a word in the shim's record of the instance, whose address the shim
+ *     hands the slave at fmi2Instantiate (and fmi2Reset) through a hidden String value
+ *     reference (SHIM_WORD_VR) and which the slave writes through ctypes whenever its status
+ *     changes; a slave that did not take the address (e.g. one of another package) is asked
+ *     through a hidden Integer value reference instead (SHIM_STATUS_VR, answered in get_integer:
+ *     a second call into Python, about 2 us, which fmi2SetReal paid each step before).
+ *     fmi2SetFMUstate always asks through SHIM_STATUS_VR, whose answer also says whether the
+ *     slave refused the state (SHIM_REFUSED).
  *  2. Logging. pythonfmu is always instantiated with logging on; the shim forwards messages of
  *     status fmi2Warning and worse always, and the others when the host switched logging on (and
  *     the category is among the ones the host selected). The message is the format argument of
@@ -88,6 +95,12 @@
 #define SHIM_INNER_LIBRARY "libpythonfmu-export.so"
 /* Must equal vawt_fmu_support.STATUS_VALUE_REFERENCE. */
 #define SHIM_STATUS_VR 2147483000u
+/* Hidden String value reference through which the shim hands the slave the address of its
+   status word (item 1); must equal vawt_fmu_support.STATUS_WORD_VALUE_REFERENCE. */
+#define SHIM_WORD_VR 2147483001u
+/* What the slave writes into StatusWord.magic when it accepted the address; must equal
+   vawt_fmu_support.STATUS_WORD_MAGIC. */
+#define SHIM_WORD_MAGIC 0x56415754
 /* Status a slave reports after fmi2SetFMUstate when it refused the state; must equal
    vawt_fmu_support.REFUSED. */
 #define SHIM_REFUSED 100
@@ -145,8 +158,16 @@ typedef struct Saved {
     struct Saved* next;
 } Saved;
 
+/* The status a slave requests (item 1), in memory the slave writes through ctypes: the shim
+   reads it after a call instead of calling back into Python through SHIM_STATUS_VR. */
+typedef struct {
+    volatile int32_t status; /* fmi2OK, fmi2Discard or fmi2Error */
+    volatile int32_t magic;  /* SHIM_WORD_MAGIC once the slave writes `status` */
+} StatusWord;
+
 /* One record per instance: the host's callbacks and logging choice, and ours for pythonfmu. */
 typedef struct Shim {
+    StatusWord word;
     fmi2CallbackFunctions host;
     fmi2CallbackFunctions own;
     fmi2Component component;
@@ -348,11 +369,28 @@ static fmi2Integer slave_status(fmi2Component c)
     return value;
 }
 
-/* The status the slave asks for after a call that the inner library reported as `status`. */
-static fmi2Status requested(fmi2Component c, fmi2Status status)
+/* The status the slave asks for after a call that the inner library reported as `status`: from
+   the status word when the slave writes it, else through SHIM_STATUS_VR (a second call into
+   Python, about 2 us). */
+static fmi2Status requested(Shim* s, fmi2Component c, fmi2Status status)
 {
     if (status != fmi2OK && status != fmi2Discard) return status;
-    return slave_status(c) == fmi2Error ? fmi2Error : status;
+    fmi2Integer asked = s->word.magic == SHIM_WORD_MAGIC ? s->word.status : slave_status(c);
+    return asked == fmi2Error ? fmi2Error : status;
+}
+
+/* Hand the slave the address of its status word (a hidden String); a slave that does not take
+   it (not a vawt slave, or an older one) leaves the magic unset and is asked through
+   SHIM_STATUS_VR. */
+static void share_status_word(Shim* s, fmi2Component c)
+{
+    char text[64];
+    fmi2String value = text;
+    const fmi2ValueReference vr = SHIM_WORD_VR;
+    s->word.magic = 0;
+    s->word.status = fmi2OK;
+    snprintf(text, sizeof text, "%p", (void*)&s->word);
+    if (inner.SetString(c, &vr, 1, &value) != fmi2OK) s->word.magic = 0;
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -511,6 +549,7 @@ FMI2_Export fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuT
         return NULL;
     }
     s->component = c;
+    share_status_word(s, c);
     pthread_mutex_lock(&instances_lock);
     s->next = instances;
     instances = s;
@@ -583,7 +622,7 @@ FMI2_Export fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranc
 {
     Shim* s = allowed(c, "fmi2SetupExperiment", MASK_SETUP);
     if (s == NULL) return fmi2Error;
-    return after(s, requested(c, inner.SetupExperiment(c, toleranceDefined, tolerance,
+    return after(s, requested(s, c, inner.SetupExperiment(c, toleranceDefined, tolerance,
                                                        startTime, stopTimeDefined, stopTime)));
 }
 
@@ -591,7 +630,7 @@ FMI2_Export fmi2Status fmi2EnterInitializationMode(fmi2Component c)
 {
     Shim* s = allowed(c, "fmi2EnterInitializationMode", MASK_ENTER_INIT);
     if (s == NULL) return fmi2Error;
-    fmi2Status status = requested(c, inner.EnterInitializationMode(c));
+    fmi2Status status = requested(s, c, inner.EnterInitializationMode(c));
     if (status <= fmi2Warning) s->mode = S_INIT;
     return after(s, status);
 }
@@ -600,7 +639,7 @@ FMI2_Export fmi2Status fmi2ExitInitializationMode(fmi2Component c)
 {
     Shim* s = allowed(c, "fmi2ExitInitializationMode", MASK_EXIT_INIT);
     if (s == NULL) return fmi2Error;
-    fmi2Status status = requested(c, inner.ExitInitializationMode(c));
+    fmi2Status status = requested(s, c, inner.ExitInitializationMode(c));
     if (status <= fmi2Warning) s->mode = S_STEP_COMPLETE;
     return after(s, status);
 }
@@ -619,7 +658,10 @@ FMI2_Export fmi2Status fmi2Reset(fmi2Component c)
     Shim* s = allowed(c, "fmi2Reset", S_ANY);
     if (s == NULL) return fmi2Error;
     fmi2Status status = inner.Reset(c);
-    if (status <= fmi2Warning) s->mode = S_INSTANTIATED;
+    if (status <= fmi2Warning) {
+        s->mode = S_INSTANTIATED;
+        share_status_word(s, c); /* pythonfmu may have made a new slave object */
+    }
     return after(s, status);
 }
 
@@ -630,7 +672,7 @@ FMI2_Export fmi2Status fmi2Reset(fmi2Component c)
         Shim* s = allowed(c, "fmi2" #kind, mask);                                               \
         if (s == NULL) return fmi2Error;                                                        \
         fmi2Status status = inner.kind(c, vr, nvr, value);                                      \
-        return after(s, check ? requested(c, status) : status);                                 \
+        return after(s, check ? requested(s, c, status) : status);                                 \
     }
 
 SHIM_ACCESS(GetReal, fmi2Real, MASK_GET, 0)
@@ -640,8 +682,22 @@ SHIM_ACCESS(GetString, fmi2String, MASK_GET, 0)
 SHIM_ACCESS(SetReal, const fmi2Real, MASK_SET, 1)
 SHIM_ACCESS(SetInteger, const fmi2Integer, MASK_SET, 1)
 SHIM_ACCESS(SetBoolean, const fmi2Boolean, MASK_SET, 1)
-SHIM_ACCESS(SetString, const fmi2String, MASK_SET, 1)
 #undef SHIM_ACCESS
+
+FMI2_Export fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                     const fmi2String value[])
+{
+    Shim* s = allowed(c, "fmi2SetString", MASK_SET);
+    if (s == NULL) return fmi2Error;
+    for (size_t i = 0; vr != NULL && i < nvr; i++) {
+        if (vr[i] == SHIM_WORD_VR) { /* the shim's own; a host must not move the status word */
+            shim_log(s, fmi2Error, "fmi2SetString: value reference %u is not a variable of "
+                     "this FMU", (unsigned)vr[i]);
+            return after(s, fmi2Error);
+        }
+    }
+    return after(s, requested(s, c, inner.SetString(c, vr, nvr, value)));
+}
 
 static Saved* find_saved(Shim* s, fmi2FMUstate state)
 {
@@ -684,7 +740,7 @@ FMI2_Export fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate* state)
         return fmi2Error; /* a bad argument; the instance stays as it is */
     }
     fmi2FMUstate previous = *state;
-    fmi2Status status = requested(c, inner.GetFMUstate(c, state));
+    fmi2Status status = requested(s, c, inner.GetFMUstate(c, state));
     if (status <= fmi2Warning && *state != NULL && remember(s, c, previous, *state, s->mode))
         return fmi2Error;
     return after(s, status);
@@ -954,7 +1010,7 @@ FMI2_Export fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunication
     fmi2Status status = inner.DoStep(c, currentCommunicationPoint, communicationStepSize,
                                      noSetFMUStatePriorToCurrentPoint);
     if (status == fmi2Discard) {
-        status = requested(c, status);
+        status = requested(s, c, status);
         if (status == fmi2Discard) s->mode = S_STEP_FAILED;
     }
     return after(s, status);

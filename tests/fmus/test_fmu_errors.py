@@ -6,10 +6,13 @@ host anyway (the status shim forwards them).
 """
 
 import math
+import re
+from pathlib import Path
 
 import pytest
 from fmu_harness import DISCARD, ERROR, OK, Harness
 
+import vawt_fmus
 from vawt_fmus.build import build_one
 
 
@@ -200,6 +203,31 @@ def test_setting_an_output_or_a_parameter_after_initialisation_is_an_error(built
     assert fmu.set(mass=1.0) == ERROR
     assert fmu.step(0.1) == ERROR
     _one_error(fmu, "(mass)", "an input")
+    fmu.close()
+
+
+def test_a_host_cannot_set_the_shims_status_word(built_fmus):
+    # The value reference through which the shim hands the slave its status word's address:
+    # refused from a host (it would make the slave write wherever the host points).
+    source = (Path(vawt_fmus.__file__).parent / "shim" / "fmi2_status_shim.c").read_text()
+    word_vr = int(re.search(r"#define SHIM_WORD_VR (\d+)u", source).group(1))
+    fmu = Harness(built_fmus["SurgePlatform"])
+    assert fmu.initialize() == OK
+    assert fmu._status(fmu.fmu.setString, [word_vr], ["0x10"]) == ERROR
+    _one_error(fmu, "fmi2SetString", f"value reference {word_vr}")
+    fmu.close()
+
+
+def test_an_error_after_good_steps_reaches_the_host_through_the_status_word(built_fmus):
+    # Steps whose inputs took set_real's fast path, then one bad input: still fmi2Error at
+    # fmi2SetReal (read by the shim from the status word), and the error is sticky.
+    fmu, status = _rotor(built_fmus)
+    assert status == OK
+    for k in range(3):
+        assert fmu.step(0.1, wind_speed=8.0 + k, rotor_speed=0.7) == OK
+    assert fmu.set(surge_velocity=math.nan) == ERROR
+    assert fmu.step(0.1) == ERROR
+    _one_error(fmu, "set_real", "surge_velocity = nan")
     fmu.close()
 
 
