@@ -125,7 +125,7 @@ def bench_libcosim(path, turbine, steps):
 def bench_ecos(path, turbine, steps):
     try:
         from ecospy import EcosSimulation, EcosSimulationStructure
-    except ImportError:
+    except (ImportError, OSError):  # OSError: its native library (or libtbb) cannot be loaded
         return None
     structure = EcosSimulationStructure()
     structure.add_model("rotor", str(path))
