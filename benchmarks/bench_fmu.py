@@ -9,6 +9,9 @@
    once, outputs read every step.
 3. The interface cost alone: SoftStallGenerator (a few microseconds of physics) per
    set + doStep + get through fmpy.
+4. The same two alternated step by step (one core step, one FMU set + doStep + get), each step
+   timed: the 10th percentile and the median of the FMU's excess. Less disturbed by other load
+   on the machine than the best-of totals of 1.
 
 Prints figures only. Run: ``python benchmarks/bench_fmu.py [--steps N] [--fmu-dir DIR]``;
 without ``--fmu-dir`` the FMUs are built into a temporary folder first.
@@ -94,6 +97,41 @@ def bench_fmpy_rotor(path, turbine, steps):
     fmu.terminate()
     fmu.freeInstance()
     return elapsed
+
+
+def bench_alternated(path, turbine, steps):
+    """Per-step times [s] of the core step and of the FMU's set + doStep + get, alternated."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        model = rotor.build_rotor(load_turbine(turbine), nominal_wind_speed=WIND,
+                                  nominal_rotor_speed=SPEED)
+    state = rotor.initial_state(model)
+    fmu, refs = _instantiate(path, turbine=turbine, wind_speed=WIND, rotor_speed=SPEED)
+    vr_in = (fmi2ValueReference * 4)(*(refs[n] for n in INPUTS))
+    vr_out = (fmi2ValueReference * 7)(*(refs[n] for n in OUTPUTS))
+    values_in, values_out = (fmi2Real * 4)(), (fmi2Real * 7)()
+    set_real, do_step, get_real = (getattr(fmu.dll, n) for n in
+                                   ("fmi2SetReal", "fmi2DoStep", "fmi2GetReal"))
+    component, clock = fmu.component, time.perf_counter
+    core, through_fmpy = np.empty(steps), np.empty(steps)
+    t = 0.0
+    for k in range(steps):
+        x, v = _surge(k)
+        t0 = clock()
+        state, out = rotor.step(model, state, DT, WIND, SPEED, x, v)
+        t1 = clock()
+        values_in[:] = [WIND, SPEED, x, v]
+        status = set_real(component, vr_in, 4, values_in)
+        status |= do_step(component, t, DT, 1)
+        status |= get_real(component, vr_out, 7, values_out)
+        t2 = clock()
+        if status > 1:
+            raise RuntimeError(f"VawtRotor.fmu: status {status} at t = {t}")
+        core[k], through_fmpy[k] = t1 - t0, t2 - t1
+        t += DT
+    fmu.terminate()
+    fmu.freeInstance()
+    return core, through_fmpy
 
 
 def bench_libcosim(path, turbine, steps):
@@ -191,6 +229,7 @@ def main(argv=None):
         lib = bench_libcosim(rotor_fmu, args.turbine, n)
         ecos = bench_ecos(rotor_fmu, args.turbine, n)
         gen = min(bench_generator(generator_fmu, 10 * n) for _ in range(args.repeat))
+        alternated = bench_alternated(rotor_fmu, args.turbine, 2 * n)
     us = 1e6
     print(f"rotor {args.turbine} (20 x 36), {n} steps of {DT} s, best of {args.repeat} "
           "interleaved runs")
@@ -206,6 +245,10 @@ def main(argv=None):
         else:
             print(f"  VawtRotor.fmu through {label:<8}: {value:6.3f} s  ({value / n * us:8.1f} "
                   f"us/step, ratio to core {value / core:.3f})")
+    (c10, c50), (f10, f50) = (np.percentile(a, (10, 50)) * us for a in alternated)
+    print(f"  alternated step by step ({2 * n} steps), 10th percentile / median: core "
+          f"{c10:.1f} / {c50:.1f} us, fmpy {f10:.1f} / {f50:.1f} us, excess {f10 - c10:+.1f} / "
+          f"{f50 - c50:+.1f} us ({100 * (f10 / c10 - 1):+.1f} / {100 * (f50 / c50 - 1):+.1f} %)")
     print(f"SoftStallGenerator.fmu through fmpy, set + doStep + get: "
           f"{gen / (10 * n) * us:.1f} us/step ({10 * n} steps)")
     return np.array([core, through_fmpy])
