@@ -83,6 +83,7 @@ from vawt.beddoes_leishman_constants import (  # noqa: F401 (re-exported)
     derived_parameters,
 )
 from vawt.polars import ALPHA_STEP
+from vawt.vector_math import exp_element, sincos_element
 
 #: Largest Mach number used in the chain: the theory is compressible but OpenFAST warns above
 #: 0.3 (UA_CheckMachNumber); faster blade elements use M = 0.3.
@@ -152,7 +153,7 @@ def _separation_points(cl, cd, cm, alpha_f, alpha0, cna, cd0, cm0):
     (UA 1.32-1.33)."""
     a = _near(alpha_f, alpha0)
     d = a - alpha0
-    ca, sa = math.cos(alpha_f), math.sin(alpha_f)  # a differs from alpha_f by k 2 pi
+    sa, ca = sincos_element(alpha_f)  # a differs from alpha_f by k 2 pi
     cn = cl * ca + (cd - cd0) * sa
     cc = cl * sa - (cd - cd0) * ca
     fc_limit = (1.0 + GONZALEZ_FACTOR) ** 2
@@ -175,15 +176,109 @@ def _lag(y, e_full, e_half, x, x_prev):
     return y * e_full + (x - x_prev) * e_half
 
 
+#: The per-element terms of one step that depend on the inputs alone (:func:`step_terms`), in this
+#: order on the middle axis of its array: the decay factors of the filter of alpha, q and Kq
+#: (UA 1.7-1.8), exp(-dt / (2 T_alpha)), exp(-dt / (2 T_q)) (UA 1.18b, 1.19b),
+#: exp(-b1 beta^2 ds / 2), exp(-b2 ...), exp(-b5 ...) (UA 1.15-1.16, 1.26),
+#: exp(-dt / (2 k_mq^2 T_I)) (UA 1.29), exp(-ds / (2 T_p)) (UA 1.35b), exp(-ds / (2 T_f0))
+#: (UA 1.36b), exp(-ds / (2 T_V0)) (UA 1.47); U [m/s], 1/U [s/m], 1/M, beta, 1/beta, ds
+#: (UA 1.5b), T_alpha [s], T_q [s] (UA 1.10), k_mq^2 (UA 1.29); sin alpha, cos alpha.
+(_T_LP, _T_EA, _T_EQ, _T_E1, _T_E2, _T_E5, _T_EMQ, _T_EP, _T_EF0, _T_EV, _T_U, _T_INV_U,
+ _T_INV_M, _T_BETA, _T_INV_BETA, _T_DS, _T_TA, _T_TQ, _T_KMQ2, _T_SIN, _T_COS) = range(21)
+_N_TERMS = 21
+_N_DECAY = 10  # the exponentials come first
+
+
+@njit(cache=True, error_model="numpy")
+def step_terms(values, alpha_in, speed_in, dt):
+    """The terms of every element that depend on the inputs alone, (N_r, _N_TERMS, N_c).
+
+    Ten exponential decay factors, the speed terms with their six divisions and the sine and
+    cosine of alpha (:data:`_T_LP` ...), with :func:`vawt.vector_math.exp_element` and
+    :func:`vawt.vector_math.sincos_element` in loops that LLVM vectorizes (four elements at a
+    time; as calls of the C library they cost half the chain, measured). Each loop writes three
+    rows of the result at most: with more, LLVM needs more than its limit of eight run-time
+    checks that the arrays do not overlap, and leaves the loop scalar.
+
+    Parameters
+    ----------
+    values : numpy.ndarray
+        The rows' constants (:data:`PARAMETER_NAMES`), (N_r, n_values).
+    alpha_in : numpy.ndarray
+        Angle of attack at t + dt [rad], (N_r, N_c).
+    speed_in : numpy.ndarray
+        Relative speed |V| at t + dt [m/s].
+    dt : float
+        Step [s].
+
+    Returns
+    -------
+    numpy.ndarray
+        The terms, (N_r, _N_TERMS, N_c).
+    """
+    rows, nc = speed_in.shape
+    terms = np.empty((rows, _N_TERMS, nc))
+    for i in range(rows):
+        p = values[i]
+        inv_c, inv_sound, cna0 = p[_INV_C], p[_INV_SOUND], p[_CNA]
+        inv_t_i = p[_SOUND] * inv_c
+        t_i = p[_CHORD] * inv_sound  # (UA 1.11c)
+        ab, a5b5, filt = p[_AB], p[_A5B5], p[_FILT]
+        b1, b2, b5 = p[_B1], p[_B2], p[_B5]
+        inv_tp, inv_tf0, inv_tv0 = p[_INV_TP], p[_INV_TF0], p[_INV_TV0]
+        t, v, a = terms[i], speed_in[i], alpha_in[i]
+        # the exponents and the speed terms (one loop: LLVM does not vectorize a loop that writes
+        # this many rows, and split into loops of three rows each the square root and the
+        # divisions cost more than they gain, measured); then the exponentials
+        for b in range(nc):
+            u = max(v[b], MIN_SPEED)
+            mach = min(u * inv_sound, MACH_LIMIT)
+            beta2 = 1.0 - mach * mach
+            beta = math.sqrt(beta2)
+            ds = 2.0 * u * dt * inv_c  # (UA 1.5b)
+            m2b = mach * mach * beta
+            den_a = (1.0 - mach) + 0.5 * cna0 * m2b * ab  # 1 / k_alpha (UA 1.11a)
+            den_q = (1.0 - mach) + cna0 * m2b * ab  # 1 / k_q (UA 1.11b)
+            den_mq = 15.0 * (1.0 - mach) + 1.5 * cna0 * a5b5 * beta * mach * mach  # 7 / k_mq
+            t[_T_U, b] = u
+            t[_T_INV_U, b] = 1.0 / u
+            t[_T_INV_M, b] = 1.0 / mach
+            t[_T_BETA, b] = beta
+            t[_T_INV_BETA, b] = 1.0 / beta
+            t[_T_DS, b] = ds
+            t[_T_TA, b] = 0.75 * t_i * (1.0 / den_a)  # (UA 1.10a)
+            t[_T_TQ, b] = 0.75 * t_i * (1.0 / den_q)  # (UA 1.10b)
+            t[_T_KMQ2, b] = 49.0 / (den_mq * den_mq)
+            t[_T_LP, b] = -2.0 * dt * max(1.0, u) * filt * inv_c  # cut-off max(1, U) ... Hz
+            t[_T_EA, b] = -_TWO_THIRDS * dt * den_a * inv_t_i
+            t[_T_EQ, b] = -_TWO_THIRDS * dt * den_q * inv_t_i
+            t[_T_E1, b] = -0.5 * ds * beta2 * b1
+            t[_T_E2, b] = -0.5 * ds * beta2 * b2
+            t[_T_E5, b] = -0.5 * b5 * beta2 * ds
+            t[_T_EMQ, b] = -0.5 / 49.0 * dt * inv_t_i * den_mq * den_mq
+            t[_T_EP, b] = -0.5 * ds * inv_tp
+            t[_T_EF0, b] = -0.5 * ds * inv_tf0
+            t[_T_EV, b] = -0.5 * ds * inv_tv0
+        flat = t.reshape(-1)  # a view: rows _T_LP ... _T_EV first
+        for k in range(_N_DECAY * nc):
+            flat[k] = exp_element(flat[k])
+        for b in range(nc):
+            t[_T_SIN, b], t[_T_COS, b] = sincos_element(a[b])
+    return terms
+
+
 @njit(cache=True, error_model="numpy")
 def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in, cd_q_in, cm_q_in,
               dt):
     """Advance every blade element over dt; new arrays, the inputs untouched.
 
-    One loop body in four stages per element (attached flow, separated flow and vortex lift,
-    outputs, other states): split into functions inlined by numba it ran 25 % slower, and a
-    per-element function taking the arrays 30 % slower, for the two atomic reference counts of
-    each array argument (numba 0.68, measured).
+    The terms that depend on the inputs alone first, in vectorized loops (:func:`step_terms`);
+    then one loop body in four stages per element (attached flow, separated flow and vortex
+    lift, outputs, other states). Split into functions inlined by numba the loop ran 25 %
+    slower, a per-element function taking the arrays 30 % slower (two atomic reference counts
+    per array argument), and split into passes over the elements, each writing its results to
+    an array for the next, 30 % slower (the passes did not vectorize: LLVM leaves a loop scalar
+    that writes many rows of an array) (numba 0.68, measured).
 
     Parameters
     ----------
@@ -214,14 +309,9 @@ def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in,
     flag_new = np.empty((rows, nc), dtype=np.int8)
     mem_new = np.empty_like(memory)
     cl_out, cd_out, cm_out = np.empty((rows, nc)), np.empty((rows, nc)), np.empty((rows, nc))
-    inv_dt = 1.0 / dt if dt > 0.0 else 0.0
-    n_alpha = tables.shape[1]
-    mem, out = memory, mem_new  # (assigned once: short names in the element's code)
-    for i in range(rows):
-        p = values[i]
-        table = tables[i]
-        for b in range(nc):
-            if dt <= 0.0:  # deviation 4: no time passes
+    if dt <= 0.0:  # deviation 4: no time passes
+        for i in range(rows):
+            for b in range(nc):
                 for k in range(memory.shape[2]):
                     mem_new[i, b, k] = memory[i, b, k]
                 sep_new[i, b], flag_new[i, b] = sep_in[i, b], flag[i, b]
@@ -233,25 +323,27 @@ def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in,
                     cl_out[i, b], cd_out[i, b], cm_out[i, b] = (
                         memory[i, b, _M_CL], memory[i, b, _M_CD], memory[i, b, _M_CM]
                     )
-                continue
+        return sep_new, flag_new, mem_new, cl_out, cd_out, cm_out
+    inv_dt = 1.0 / dt
+    n_alpha = tables.shape[1]
+    mem, out = memory, mem_new  # (assigned once: short names in the element's code)
+    terms = step_terms(values, alpha_in, speed_in, dt)
+    for i in range(rows):
+        p = values[i]
+        table, t = tables[i], terms[i]
+        for b in range(nc):
             alpha, speed = alpha_in[i, b], speed_in[i, b]
             cl_q, cd_q, cm_q = cl_q_in[i, b], cd_q_in[i, b], cm_q_in[i, b]
             # deviation 2: restart beyond the cut-out
             first = flag[i, b] == 0 or abs(alpha) >= p[_CUT]
             alpha0, cna0 = p[_ALPHA0], p[_CNA]
             c, inv_c = p[_CHORD], p[_INV_C]
-            u = max(speed, MIN_SPEED)
-            inv_u = 1.0 / u
-            mach = min(u * p[_INV_SOUND], MACH_LIMIT)
-            inv_mach = 1.0 / mach
-            beta2 = 1.0 - mach * mach
-            beta = math.sqrt(beta2)
-            inv_beta = 1.0 / beta
+            u, inv_u, inv_mach = t[_T_U, b], t[_T_INV_U, b], t[_T_INV_M, b]
+            beta, inv_beta = t[_T_BETA, b], t[_T_INV_BETA, b]
             cna = cna0 * inv_beta  # C_nalpha_circ
-            ds = 2.0 * u * dt * inv_c  # (UA 1.5b)
-            # Low-pass filter of alpha, q and Kq (UA 1.7-1.8): cut-off max(1, U) filtCutOff /
-            # (pi c) Hz.
-            lp = math.exp(-2.0 * dt * max(1.0, u) * p[_FILT] * inv_c)
+            ds = t[_T_DS, b]  # (UA 1.5b)
+            # Low-pass filter of alpha, q and Kq (UA 1.7-1.8).
+            lp = t[_T_LP, b]
             if first:
                 af_prev = alpha
             else:
@@ -270,26 +362,19 @@ def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in,
             kq = (q - q_prev) * inv_dt
             kqf = lp * kqf_prev + (1.0 - lp) * kq
             # Non-circulatory (impulsive) terms (UA 1.10-1.19, 1.29).
-            m2b = mach * mach * beta
-            den_a = (1.0 - mach) + 0.5 * cna0 * m2b * p[_AB]  # k_alpha = 1 / den_a (UA 1.11a)
-            den_q = (1.0 - mach) + cna0 * m2b * p[_AB]  # k_q = 1 / den_q (UA 1.11b)
             t_i = c * p[_INV_SOUND]  # (UA 1.11c)
-            inv_t_i = p[_SOUND] * inv_c
-            inv_den_a, inv_den_q = 1.0 / den_a, 1.0 / den_q
-            t_alpha = 0.75 * t_i * inv_den_a  # (UA 1.10a)
-            t_q = 0.75 * t_i * inv_den_q  # (UA 1.10b)
-            eh = math.exp(-_TWO_THIRDS * dt * den_a * inv_t_i)  # exp(-dt / (2 T_alpha))
+            t_alpha, t_q = t[_T_TA, b], t[_T_TQ, b]  # (UA 1.10a, 1.10b)
+            eh = t[_T_EA, b]  # exp(-dt / (2 T_alpha))
             # (UA 1.18b)
             kpa = _lag(0.0 if first else mem[i, b, _M_KPA], eh * eh, eh, kaf, kaf_prev)
             cn_alpha_nc = 4.0 * t_alpha * (kaf - kpa) * inv_mach  # (UA 1.18a)
-            eh = math.exp(-_TWO_THIRDS * dt * den_q * inv_t_i)  # exp(-dt / (2 T_q))
+            eh = t[_T_EQ, b]  # exp(-dt / (2 T_q))
             # (UA 1.19b)
             kpq = _lag(0.0 if first else mem[i, b, _M_KPQ], eh * eh, eh, kqf, kqf_prev)
             cn_q_nc = -t_q * (kqf - kpq) * inv_mach  # (UA 1.19a)
             cn_aq_nc = cn_alpha_nc + cn_q_nc  # (UA 1.17)
             # Circulatory terms: shed-wake deficiencies (UA 1.13-1.16).
-            e1 = math.exp(-0.5 * ds * beta2 * p[_B1])
-            e2 = math.exp(-0.5 * ds * beta2 * p[_B2])
+            e1, e2 = t[_T_E1, b], t[_T_E2, b]
             d_af = af - af_prev
             d_qf = qf - qf_prev
             x1 = (0.0 if first else mem[i, b, _M_X1]) * e1 * e1 + p[_A1] * d_af * e1  # (UA 1.15a)
@@ -299,20 +384,19 @@ def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in,
             x3 = (0.0 if first else mem[i, b, _M_X3]) * e1 * e1 + p[_A1] * d_qf * e1  # (UA 1.16a)
             x4 = (0.0 if first else mem[i, b, _M_X4]) * e2 * e2 + p[_A2] * d_qf * e2
             cn_q_circ = 0.5 * cna * qf - x3 - x4  # (UA 1.16)
-            e5 = math.exp(-0.5 * p[_B5] * beta2 * ds)
+            e5 = t[_T_E5, b]
             k3q = (0.0 if first else mem[i, b, _M_K3Q]) * e5 * e5 + p[_A5] * d_qf * e5  # (UA 1.26)
             cm_q_circ = -cna0 * (qf - k3q) * c * (inv_beta * inv_u / 16.0)  # (UA 1.25)
             cn_pot = cn_aq_circ + cn_aq_nc  # (UA 1.20)
-            # k_mq = 7 / den
-            den_mq = 15.0 * (1.0 - mach) + 1.5 * cna0 * p[_A5B5] * beta * mach * mach
-            k_mq2 = 49.0 / (den_mq * den_mq)
-            eh = math.exp(-0.5 / 49.0 * dt * inv_t_i * den_mq * den_mq)  # exp(-dt / (2 k_mq^2 T_I))
+            # k_mq^2, k_mq = 7 / (15 (1 - M) + 1.5 C_nalpha A5 b5 beta M^2)
+            k_mq2 = t[_T_KMQ2, b]
+            eh = t[_T_EMQ, b]  # exp(-dt / (2 k_mq^2 T_I))
             k2q = _lag(0.0 if first else mem[i, b, _M_K2Q], eh * eh, eh, kqf, kqf_prev)  # (UA 1.29)
             cm_q_nc = -_SEVEN_TWELFTHS * k_mq2 * t_i * (kqf - k2q) * inv_mach  # (UA 1.29)
             cc_pot = cna * alpha_e * alpha  # González: u%alpha in place of tan(alpha_e + alpha0)
             # Leading-edge pressure lag (UA 1.35).
             cn_pot_prev = cn_pot if first else mem[i, b, _M_CNPOT]
-            eh = math.exp(-0.5 * ds * p[_INV_TP])
+            eh = t[_T_EP, b]
             # (UA 1.35b)
             dp = _lag(0.0 if first else mem[i, b, _M_DP], eh * eh, eh, cn_pot, cn_pot_prev)
             cn_prime = cn_pot - dp  # (UA 1.35a)
@@ -329,7 +413,7 @@ def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in,
             if first:
                 df = dfc = dfm = 0.0
             else:
-                e0 = math.exp(-0.5 * ds * p[_INV_TF0])  # T_fc = T_fm = T_f0 (sigma1c = sigma1m = 1)
+                e0 = t[_T_EF0, b]  # T_fc = T_fm = T_f0 (sigma1c = sigma1m = 1)
                 dfc = _lag(mem[i, b, _M_DFC], e0 * e0, e0, fpc, mem[i, b, _M_FPC])
                 dfm = _lag(mem[i, b, _M_DFM], e0 * e0, e0, fpm, mem[i, b, _M_FPM])
                 sigma = mem[i, b, _M_SIG]  # exp(-ds / (2 T_f)) = e0^sigma1, sigma1 in {0.5, 1, 2}
@@ -349,8 +433,7 @@ def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in,
             if first:
                 cn_v = 0.0
             else:
-                # T_V = T_V0 (sigma3 = 1 in the González variant)
-                eh = math.exp(-0.5 * ds * p[_INV_TV0])
+                eh = t[_T_EV, b]  # T_V = T_V0 (sigma3 = 1 in the González variant)
                 if tau_v > t_vl and kaf * dalpha0 > 0.0:
                     cn_v = mem[i, b, _M_CNV] * eh * eh * eh * eh  # exp(-2 ds / T_V), González
                 else:
@@ -360,13 +443,14 @@ def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in,
             # Outputs (UA 1.53, 1.40, 1.2, 1.45, 1.57).
             cn = cn_fs + cn_v if tau_v > 0.0 else cn_fs  # (UA 1.53)
             cc = cc_pot * (math.sqrt(max(fpp_c, 0.0)) - GONZALEZ_FACTOR)  # (UA 1.40), eta_e = 1
-            ca, sa = math.cos(alpha), math.sin(alpha)
+            ca, sa = t[_T_COS, b], t[_T_SIN, b]
             cl = cn * ca + cc * sa  # (UA 1.2a)
             cd = cn * sa - cc * ca + p[_CD0]  # (UA 1.2b)
             cm_common = cm_q_circ - 0.25 * cn_alpha_nc + cm_q_nc  # (UA 1.27) with 1.25, 1.29
             cm = p[_CM0] + cn_fs * fpp_m + cm_common  # (UA 1.45), Gonzalez
             if tau_v > 0.0:
-                cm += -p[_XCP] * (1.0 - math.cos(math.pi * tau_v * p[_INV_TVL])) * cn_v  # (UA 1.57)
+                cos_v = sincos_element(math.pi * tau_v * p[_INV_TVL])[1]
+                cm += -p[_XCP] * (1.0 - cos_v) * cn_v  # (UA 1.57)
             # Other states for the next step (UA_UpdateDiscOtherState, González branch).
             t_sh = 2.0 * (1.0 - fpp) * p[_INV_STSH]  # (UA 1.54)
             lesf = cn_prime > p[_CN1] or cn_prime < p[_CN2]

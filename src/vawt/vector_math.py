@@ -30,11 +30,12 @@ W. J. Cody and W. Waite, Software Manual for the Elementary Functions, Prentice-
 
 import math
 
+import numpy as np
 from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
 
-__all__ = ["atan2_element", "exp_element"]
+__all__ = ["atan2_element", "exp_element", "sincos_element"]
 
 
 @intrinsic
@@ -146,3 +147,54 @@ def atan2_element(y, x):
     else:
         a = (_PI - (a - 2.0 * _PI_2_LO)) if negative_x else a
     return math.copysign(a, y)  # LLVM's copysign intrinsic: vectorizable
+
+
+# sin and cos (Cephes sin.c): x = j pi/4 + z, |z| <= pi/4, j even, pi/4 in three parts (Cody-Waite;
+# each product with j exact for j < 2^29); sin z = z + z^3 S(z^2), cos z = 1 - z^2/2 + z^4 C(z^2).
+_FOUR_OVER_PI = 1.27323954473516268615
+_DP1 = 7.85398125648498535156e-1
+_DP2 = 3.77489470793079817668e-8
+_DP3 = 2.69515142907905952645e-15
+_SIN_S0 = 1.58962301576546568060e-10
+_SIN_S1 = -2.50507477628578072866e-8
+_SIN_S2 = 2.75573136213857245213e-6
+_SIN_S3 = -1.98412698295895385996e-4
+_SIN_S4 = 8.33333333332211858878e-3
+_SIN_S5 = -1.66666666666666307295e-1
+_COS_C0 = -1.13585365213876817300e-11
+_COS_C1 = 2.08757008419747316778e-9
+_COS_C2 = -2.75573141792967388112e-7
+_COS_C3 = 2.48015872888517045348e-5
+_COS_C4 = -1.38888888888730564116e-3
+_COS_C5 = 4.16666666666665929218e-2
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def sincos_element(x):
+    """(sin x, cos x) [-] of an angle ``x`` [rad], with arithmetic only (vectorizable).
+
+    Cephes ``sin`` and ``cos`` with one range reduction for both: the octant j (made even) from
+    ``floor``, the reduced angle z in three parts of pi/4, and the two polynomials, swapped and
+    signed by j and the sign of x. Accurate for |x| < 2^29 (about 5e8 rad; beyond, the
+    reduction loses digits, where Cephes returns 0 with an error); +-inf and NaN give NaN.
+    """
+    ax = abs(x)
+    y = np.floor(ax * _FOUR_OVER_PI)  # np.floor stays a float (math.floor is an int in numba)
+    j = y - 8.0 * np.floor(y * 0.125)  # y mod 8, exact
+    odd = j - 2.0 * np.floor(j * 0.5) != 0.0
+    y = y + 1.0 if odd else y
+    j = j + 1.0 if odd else j
+    j = j - 8.0 if j >= 8.0 else j  # 0, 2, 4 or 6
+    z = ((ax - y * _DP1) - y * _DP2) - y * _DP3
+    zz = z * z
+    s = z + z * (zz * (((((_SIN_S0 * zz + _SIN_S1) * zz + _SIN_S2) * zz + _SIN_S3) * zz
+                         + _SIN_S4) * zz + _SIN_S5))
+    c = 1.0 - 0.5 * zz + zz * zz * (((((_COS_C0 * zz + _COS_C1) * zz + _COS_C2) * zz + _COS_C3)
+                                     * zz + _COS_C4) * zz + _COS_C5)
+    swap = (j == 2.0) | (j == 6.0)  # sin x = +-cos z, cos x = +-sin z
+    sin_x = c if swap else s
+    cos_x = s if swap else c
+    # sin(-x) = -sin x, with the sign of x = -0
+    sin_x = -sin_x if (j >= 4.0) != (math.copysign(1.0, x) < 0.0) else sin_x
+    cos_x = -cos_x if (j == 2.0) | (j == 4.0) else cos_x
+    return sin_x, cos_x

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from numba import njit
 
-from vawt.vector_math import atan2_element, exp_element
+from vawt.vector_math import atan2_element, exp_element, sincos_element
 
 
 @njit(error_model="numpy")
@@ -19,6 +19,12 @@ def _exp_all(x, out):
 def _atan2_all(y, x, out):
     for i in range(x.size):
         out[i] = atan2_element(y[i], x[i])
+
+
+@njit(error_model="numpy")
+def _sincos_all(x, sin_out, cos_out):
+    for i in range(x.size):
+        sin_out[i], cos_out[i] = sincos_element(x[i])
 
 
 def _ulp_error(value, exact):
@@ -97,3 +103,42 @@ def test_atan2_nan_and_infinite_arguments():
     assert np.isnan(out[[0, 1, 4]]).all()  # NaN in, NaN out; both infinite: NaN (documented)
     one_infinite = [math.atan2(a, b) for a, b in zip(y[[2, 3, 5]], x[[2, 3, 5]], strict=True)]
     assert np.array_equal(out[[2, 3, 5]], one_infinite)  # +-pi/2 and pi as the C library
+
+
+def _sincos(x):
+    sin_out, cos_out = np.empty_like(x), np.empty_like(x)
+    _sincos_all(x, sin_out, cos_out)
+    return sin_out, cos_out
+
+
+def test_sincos_within_two_ulp_and_one_rounding_of_one():
+    rng = np.random.default_rng(20261222)
+    x = np.concatenate([
+        rng.uniform(-math.pi / 4.0, math.pi / 4.0, 200_000),  # no reduction
+        rng.uniform(-4.0, 4.0, 200_000),  # the angles of attack and alpha_f
+        rng.uniform(-1e6, 1e6, 100_000),
+        rng.uniform(-5e8, 5e8, 50_000),  # to 2^29: the reduction's products stay exact
+        np.arange(-40, 41) * math.pi / 4.0,  # the octants' boundaries
+    ])
+    sin_x, cos_x = _sincos(x)
+    sin_c, cos_c = np.sin(x), np.cos(x)
+    # 2.3e-16 absolute: the Cephes polynomials are within 1 ulp on |z| <= pi/4 (sin.c reports
+    # 2.2e-16 peak relative error) and the result rounds once more; near a zero of sin or cos
+    # (x near k pi/2, k != 0) the relative error grows, as the three-part pi/4 leaves an
+    # absolute error of the reduced angle of about 1e-31 k.
+    assert max(np.abs(sin_x - sin_c).max(), np.abs(cos_x - cos_c).max()) <= 2.3e-16
+    # 2 ulp where the value is not near a zero (the same bound relative to the value)
+    big_s, big_c = np.abs(sin_c) > 1e-3, np.abs(cos_c) > 1e-3
+    assert _ulp_error(sin_x[big_s], sin_c[big_s]).max() <= 2.0
+    assert _ulp_error(cos_x[big_c], cos_c[big_c]).max() <= 2.0
+    small = np.abs(x) <= math.pi / 4.0  # no reduction: 2 ulp of the value everywhere
+    assert _ulp_error(sin_x[small], sin_c[small]).max() <= 2.0
+
+
+def test_sincos_special_values():
+    x = np.array([0.0, -0.0, 1e-300, -5e-324, math.inf, -math.inf, math.nan])
+    sin_x, cos_x = _sincos(x)
+    assert np.array_equal(sin_x[:4], x[:4]) and np.array_equal(np.signbit(sin_x[:4]),
+                                                               np.signbit(x[:4]))  # +-0 kept
+    assert np.array_equal(cos_x[:4], np.ones(4))
+    assert np.isnan(sin_x[4:]).all() and np.isnan(cos_x[4:]).all()  # as numpy: inf, NaN -> NaN
