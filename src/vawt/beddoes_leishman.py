@@ -194,11 +194,13 @@ def step_terms(values, alpha_in, speed_in, dt):
     """The terms of every element that depend on the inputs alone, (N_r, _N_TERMS, N_c).
 
     Ten exponential decay factors, the speed terms with their six divisions and the sine and
-    cosine of alpha (:data:`_T_LP` ...), with :func:`vawt.vector_math.exp_element` and
-    :func:`vawt.vector_math.sincos_element` in loops that LLVM vectorizes (four elements at a
-    time; as calls of the C library they cost half the chain, measured). Each loop writes three
-    rows of the result at most: with more, LLVM needs more than its limit of eight run-time
-    checks that the arrays do not overlap, and leaves the loop scalar.
+    cosine of alpha (:data:`_T_LP` ...). The exponentials (:func:`vawt.vector_math.exp_element`)
+    and the sines and cosines (:func:`vawt.vector_math.sincos_element`) each in a loop of their
+    own, which LLVM vectorizes (four elements at a time; as calls of the C library in the chain
+    they took half its cost, measured). The loop of the exponents and speed terms stays scalar:
+    writing 19 rows of one array, it needs more run-time checks of overlap than LLVM makes
+    (eight), and split into loops of three rows each (vectorized) it cost more, for the square
+    root and the divisions repeated in each (measured).
 
     Parameters
     ----------
@@ -267,18 +269,23 @@ def step_terms(values, alpha_in, speed_in, dt):
     return terms
 
 
-@njit(cache=True, error_model="numpy")
+# fastmath "contract" only: a * b + c may be one fused multiply-add where the CPU has it (one
+# rounding instead of two; no reassociation, no assumption about NaN or inf): 6 % of the update
+# (measured); the results differ from the unfused ones by rounding (4e-14 after 200 steps).
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in, cd_q_in, cm_q_in,
               dt):
     """Advance every blade element over dt; new arrays, the inputs untouched.
 
-    The terms that depend on the inputs alone first, in vectorized loops (:func:`step_terms`);
+    The terms that depend on the inputs alone first (:func:`step_terms`, partly vectorized);
     then one loop body in four stages per element (attached flow, separated flow and vortex
     lift, outputs, other states). Split into functions inlined by numba the loop ran 25 %
     slower, a per-element function taking the arrays 30 % slower (two atomic reference counts
-    per array argument), and split into passes over the elements, each writing its results to
-    an array for the next, 30 % slower (the passes did not vectorize: LLVM leaves a loop scalar
-    that writes many rows of an array) (numba 0.68, measured).
+    per array argument), and split into three passes over the elements (attached flow; polar
+    look-up; separated flow), each writing its values to an array for the next, 1.3 x as long:
+    the passes stayed scalar, as a loop that writes many rows of an array (N_c apart, a
+    run-time distance) needs more run-time checks of overlap than LLVM makes, and the memory
+    (N_r, N_c, MEMORY_SIZE) is read and written 29 doubles apart (numba 0.68, measured).
 
     Parameters
     ----------
@@ -331,13 +338,17 @@ def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in,
     for i in range(rows):
         p = values[i]
         table, t = tables[i], terms[i]
+        # the row's constants (read once: LLVM does not hoist loads past the loop's stores)
+        alpha0, cna0, c, inv_c, inv_cna = p[_ALPHA0], p[_CNA], p[_CHORD], p[_INV_C], p[_INV_CNA]
+        a1, a2, a5, cd0, cm0 = p[_A1], p[_A2], p[_A5], p[_CD0], p[_CM0]
+        cn1, cn2, cut, cut_lo = p[_CN1], p[_CN2], p[_CUT], p[_CUT] - p[_CUTD]
+        t_vl, inv_tvl, inv_stsh, xcp = p[_TVL], p[_INV_TVL], p[_INV_STSH], p[_XCP]
+        t_i = c * p[_INV_SOUND]  # (UA 1.11c)
         for b in range(nc):
             alpha, speed = alpha_in[i, b], speed_in[i, b]
             cl_q, cd_q, cm_q = cl_q_in[i, b], cd_q_in[i, b], cm_q_in[i, b]
             # deviation 2: restart beyond the cut-out
-            first = flag[i, b] == 0 or abs(alpha) >= p[_CUT]
-            alpha0, cna0 = p[_ALPHA0], p[_CNA]
-            c, inv_c = p[_CHORD], p[_INV_C]
+            first = flag[i, b] == 0 or abs(alpha) >= cut
             u, inv_u, inv_mach = t[_T_U, b], t[_T_INV_U, b], t[_T_INV_M, b]
             beta, inv_beta = t[_T_BETA, b], t[_T_INV_BETA, b]
             cna = cna0 * inv_beta  # C_nalpha_circ
@@ -362,7 +373,6 @@ def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in,
             kq = (q - q_prev) * inv_dt
             kqf = lp * kqf_prev + (1.0 - lp) * kq
             # Non-circulatory (impulsive) terms (UA 1.10-1.19, 1.29).
-            t_i = c * p[_INV_SOUND]  # (UA 1.11c)
             t_alpha, t_q = t[_T_TA, b], t[_T_TQ, b]  # (UA 1.10a, 1.10b)
             eh = t[_T_EA, b]  # exp(-dt / (2 T_alpha))
             # (UA 1.18b)
@@ -377,15 +387,15 @@ def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in,
             e1, e2 = t[_T_E1, b], t[_T_E2, b]
             d_af = af - af_prev
             d_qf = qf - qf_prev
-            x1 = (0.0 if first else mem[i, b, _M_X1]) * e1 * e1 + p[_A1] * d_af * e1  # (UA 1.15a)
-            x2 = (0.0 if first else mem[i, b, _M_X2]) * e2 * e2 + p[_A2] * d_af * e2  # (UA 1.15b)
+            x1 = (0.0 if first else mem[i, b, _M_X1]) * e1 * e1 + a1 * d_af * e1  # (UA 1.15a)
+            x2 = (0.0 if first else mem[i, b, _M_X2]) * e2 * e2 + a2 * d_af * e2  # (UA 1.15b)
             alpha_e = dalpha0 - x1 - x2  # (UA 1.14)
             cn_aq_circ = cna * alpha_e  # (UA 1.13)
-            x3 = (0.0 if first else mem[i, b, _M_X3]) * e1 * e1 + p[_A1] * d_qf * e1  # (UA 1.16a)
-            x4 = (0.0 if first else mem[i, b, _M_X4]) * e2 * e2 + p[_A2] * d_qf * e2
+            x3 = (0.0 if first else mem[i, b, _M_X3]) * e1 * e1 + a1 * d_qf * e1  # (UA 1.16a)
+            x4 = (0.0 if first else mem[i, b, _M_X4]) * e2 * e2 + a2 * d_qf * e2
             cn_q_circ = 0.5 * cna * qf - x3 - x4  # (UA 1.16)
             e5 = t[_T_E5, b]
-            k3q = (0.0 if first else mem[i, b, _M_K3Q]) * e5 * e5 + p[_A5] * d_qf * e5  # (UA 1.26)
+            k3q = (0.0 if first else mem[i, b, _M_K3Q]) * e5 * e5 + a5 * d_qf * e5  # (UA 1.26)
             cm_q_circ = -cna0 * (qf - k3q) * c * (inv_beta * inv_u / 16.0)  # (UA 1.25)
             cn_pot = cn_aq_circ + cn_aq_nc  # (UA 1.20)
             # k_mq^2, k_mq = 7 / (15 (1 - M) + 1.5 C_nalpha A5 b5 beta M^2)
@@ -402,13 +412,13 @@ def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in,
             cn_prime = cn_pot - dp  # (UA 1.35a)
             # Trailing-edge separation at the lagged angle (UA 1.34, 1.36).
             # (UA 1.34): C_n' / C_nalpha_circ + alpha0
-            alpha_f = cn_prime * beta * p[_INV_CNA] + alpha0
+            alpha_f = cn_prime * beta * inv_cna + alpha0
             ia, wa = _grid_point(alpha_f, n_alpha)
             fp, fpc, fpm = _separation_points(
                 table[ia, 0] + wa * (table[ia + 1, 0] - table[ia, 0]),
                 table[ia, 1] + wa * (table[ia + 1, 1] - table[ia, 1]),
                 table[ia, 2] + wa * (table[ia + 1, 2] - table[ia, 2]),
-                alpha_f, alpha0, cna, p[_CD0], p[_CM0],
+                alpha_f, alpha0, cna, cd0, cm0,
             )
             if first:
                 df = dfc = dfm = 0.0
@@ -429,7 +439,6 @@ def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in,
             # Vortex lift (UA 1.47-1.52).
             c_v = cn_aq_circ * (1.0 - kirchhoff)  # (UA 1.50), Gonzalez
             tau_v = 0.0 if first else mem[i, b, _M_TAUV]
-            t_vl = p[_TVL]
             if first:
                 cn_v = 0.0
             else:
@@ -445,15 +454,15 @@ def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in,
             cc = cc_pot * (math.sqrt(max(fpp_c, 0.0)) - GONZALEZ_FACTOR)  # (UA 1.40), eta_e = 1
             ca, sa = t[_T_COS, b], t[_T_SIN, b]
             cl = cn * ca + cc * sa  # (UA 1.2a)
-            cd = cn * sa - cc * ca + p[_CD0]  # (UA 1.2b)
+            cd = cn * sa - cc * ca + cd0  # (UA 1.2b)
             cm_common = cm_q_circ - 0.25 * cn_alpha_nc + cm_q_nc  # (UA 1.27) with 1.25, 1.29
-            cm = p[_CM0] + cn_fs * fpp_m + cm_common  # (UA 1.45), Gonzalez
+            cm = cm0 + cn_fs * fpp_m + cm_common  # (UA 1.45), Gonzalez
             if tau_v > 0.0:
-                cos_v = sincos_element(math.pi * tau_v * p[_INV_TVL])[1]
-                cm += -p[_XCP] * (1.0 - cos_v) * cn_v  # (UA 1.57)
+                cos_v = sincos_element(math.pi * tau_v * inv_tvl)[1]
+                cm += -xcp * (1.0 - cos_v) * cn_v  # (UA 1.57)
             # Other states for the next step (UA_UpdateDiscOtherState, González branch).
-            t_sh = 2.0 * (1.0 - fpp) * p[_INV_STSH]  # (UA 1.54)
-            lesf = cn_prime > p[_CN1] or cn_prime < p[_CN2]
+            t_sh = 2.0 * (1.0 - fpp) * inv_stsh  # (UA 1.54)
+            lesf = cn_prime > cn1 or cn_prime < cn2
             tesf = abs(cn_prime) > abs(0.0 if first else mem[i, b, _M_CNP])
             vrtx = tau_v <= t_vl and tau_v > 0.0
             if tesf and not lesf and not vrtx:
@@ -474,7 +483,7 @@ def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in,
                 if tau_next >= t_vl + t_sh and tesf:
                     tau_next -= t_vl + t_sh
             # Blend to the static polar: at large |alpha| and at low speed (UA_BlendSteady).
-            weight = (1.0 - _blend_cosine(abs(alpha), p[_CUT] - p[_CUTD], p[_CUT])) * _blend_cosine(
+            weight = (1.0 - _blend_cosine(abs(alpha), cut_lo, cut)) * _blend_cosine(
                 abs(speed), MIN_SPEED, 1.0)
             if first:
                 # the first step gives the static coefficients (UA_CalcOutput FirstPass)
