@@ -1,12 +1,15 @@
 """Benchmark of the dynamic-stall models in the rotor step: figures and ratios, no assertions.
 
-    python benchmarks/bench_stall.py [--steps N]
+    python benchmarks/bench_stall.py [--steps N] [--repeats R]
 
-Lines: wall time per rotor step (Sandia 17 m, 20x36 elements, dt = 0.01 s) with each model of
-``vawt.dynamic_stall.MODELS``, and the ratio of the ``beddoes_leishman`` step to the ``oye``
-step (goal: at most 1.5); then the stall update alone per step. CPU time of this process
-(time.process_time: single-threaded work, less disturbed than wall time when other processes
-share the cores), best of three runs; figures on a loaded machine still vary by 10-20 %.
+Lines: CPU time per rotor step (Sandia 17 m, 20x36 elements, dt = 0.01 s) with each model of
+``vawt.dynamic_stall.MODELS``, and the stall update alone per step; then the ratio of the
+``beddoes_leishman`` step to the ``oye`` step (goal: at most 1.5) and their difference per step
+and per blade element. CPU time of this process (time.process_time: single-threaded work, less
+disturbed than wall time when other processes share the cores); the models run in turn,
+``repeats`` rounds of ``steps`` steps each, best round of each, so that a change of the
+machine's load between rounds moves every model alike. Figures on a loaded machine still vary
+by 10-20 %; the ratio less.
 """
 
 import argparse
@@ -20,21 +23,20 @@ from vawt.rotor import build_rotor, initial_state, step
 
 OMEGA = 33.6 * 2 * np.pi / 60  # Sandia 17 m operating speed [rad/s]
 WIND, DT = 8.0, 0.01
+ROWS, COLUMNS = 20, 36
+NAMES = ("none", "oye", "beddoes_leishman")
 
 
-def _best(run, steps):
-    best = np.inf
-    for _ in range(3):
-        t0 = time.process_time()
-        run(steps)
-        best = min(best, (time.process_time() - t0) / steps)
-    return best
+def _timed(run, steps):
+    t0 = time.process_time()
+    run(steps)
+    return (time.process_time() - t0) / steps
 
 
-def time_model(name, steps):
-    """(rotor step [s], stall update alone [s]) with the model ``name``."""
-    model = build_rotor(load_turbine("sandia17m"), rows=20, columns=36, dynamic_stall=name,
-                        nominal_wind_speed=WIND, nominal_rotor_speed=OMEGA)
+def model_runs(name):
+    """(rotor steps, stall updates): functions of a number of steps, with the model ``name``."""
+    model = build_rotor(load_turbine("sandia17m"), rows=ROWS, columns=COLUMNS,
+                        dynamic_stall=name, nominal_wind_speed=WIND, nominal_rotor_speed=OMEGA)
     state = initial_state(model)
     for _ in range(100):
         state, out = step(model, state, DT, WIND, OMEGA)
@@ -59,19 +61,28 @@ def time_model(name, steps):
             stall.update(model.stall_parameters, s.separation, s.stall_flag, s.stall_memory, alpha,
                          speed, cl, cd, cm, tau, DT)
 
-    return _best(rotor_steps, steps), _best(stall_updates, steps)
+    return rotor_steps, stall_updates
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--steps", type=int, default=2000)
+    parser.add_argument("--steps", type=int, default=1000)
+    parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
-    times = {name: time_model(name, args.steps) for name in ("none", "oye", "beddoes_leishman")}
-    for name, (t_step, t_stall) in times.items():
-        print(f"rotor step 20x36, {name:<17} {t_step * 1e6:8.1f} us  "
+    runs = {name: model_runs(name) for name in NAMES}
+    best = {name: [np.inf, np.inf] for name in NAMES}
+    for _ in range(args.repeats):
+        for name in NAMES:
+            for k, run in enumerate(runs[name]):
+                best[name][k] = min(best[name][k], _timed(run, args.steps))
+    for name, (t_step, t_stall) in best.items():
+        print(f"rotor step {ROWS}x{COLUMNS}, {name:<17} {t_step * 1e6:8.1f} us  "
               f"(stall update {t_stall * 1e6:6.1f} us)")
-    ratio = times["beddoes_leishman"][0] / times["oye"][0]
+    ratio = best["beddoes_leishman"][0] / best["oye"][0]
+    extra = best["beddoes_leishman"][0] - best["oye"][0]
     print(f"beddoes_leishman / oye rotor step:   {ratio:8.2f}  (goal <= 1.5)")
+    print(f"beddoes_leishman - oye rotor step:   {extra * 1e6:8.1f} us "
+          f"({extra * 1e9 / (ROWS * COLUMNS):.0f} ns per blade element)")
 
 
 if __name__ == "__main__":
