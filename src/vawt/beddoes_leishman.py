@@ -269,10 +269,7 @@ def step_terms(values, alpha_in, speed_in, dt):
     return terms
 
 
-# fastmath "contract" only: a * b + c may be one fused multiply-add where the CPU has it (one
-# rounding instead of two; no reassociation, no assumption about NaN or inf): 6 % of the update
-# (measured); the results differ from the unfused ones by rounding (4e-14 after 200 steps).
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in, cd_q_in, cm_q_in,
               dt):
     """Advance every blade element over dt; new arrays, the inputs untouched.
