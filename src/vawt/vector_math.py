@@ -1,12 +1,13 @@
-"""exp and atan2 that numba can vectorize: element functions made of arithmetic only.
+"""exp, atan2 and sin/cos that numba can vectorize: element functions made of arithmetic only.
 
 The rotor step evaluates ``exp`` (the exponential lags of the TUDk filter and of the dynamic-stall
-models) and ``atan2`` (the angle of attack) once or more per element and step. numba compiles
+models), ``atan2`` (the angle of attack) and ``sin``/``cos`` (Beddoes-Leishman's normal and
+chordwise coefficients) once or more per element and step. numba compiles
 ``math.exp`` and ``math.atan2`` to calls of the C library; a loop that contains a call is not
 vectorized, so these calls cost several nanoseconds each and keep the loops around them scalar.
 numba vectorizes them only through Intel's SVML, which needs an llvmlite built with the SVML patch;
 the llvmlite wheels of the Python package index are not (``numba -s`` prints "llvmlite Using SVML
-Patched LLVM: False"), so no library gives a vectorizable form here. The two functions below are
+Patched LLVM: False"), so no library gives a vectorizable form here. The functions below are
 the classical Cephes algorithms, written with arithmetic, comparisons, ``copysign`` and bit casts
 only, so that LLVM's loop vectorizer can turn a loop that calls them into SIMD code. With
 ``inline="always"`` they cost nothing to call.
