@@ -73,15 +73,20 @@ def _instantiate(path, name="bench", **params):
     return fmu, refs
 
 
-def bench_fmpy_rotor(path, turbine, steps):
-    fmu, refs = _instantiate(path, turbine=turbine, wind_speed=WIND, rotor_speed=SPEED)
+def _c_calls(fmu, refs):
+    """Value-reference and value buffers of the inputs and outputs, and fmi2SetReal, fmi2DoStep
+    and fmi2GetReal as fmpy loaded them: called as the master calls them (cosim/fmu.py), one set
+    and one get per step, without fmpy's Python wrapper."""
     vr_in = (fmi2ValueReference * 4)(*(refs[n] for n in INPUTS))
     vr_out = (fmi2ValueReference * 7)(*(refs[n] for n in OUTPUTS))
     values_in, values_out = (fmi2Real * 4)(), (fmi2Real * 7)()
-    # the C functions as fmpy loaded them, called as the master calls them (cosim/fmu.py): one
-    # set and one get per step, without fmpy's Python wrapper, status checked
-    set_real, do_step, get_real = (getattr(fmu.dll, n) for n in
-                                   ("fmi2SetReal", "fmi2DoStep", "fmi2GetReal"))
+    calls = (getattr(fmu.dll, n) for n in ("fmi2SetReal", "fmi2DoStep", "fmi2GetReal"))
+    return (vr_in, vr_out, values_in, values_out, *calls)
+
+
+def bench_fmpy_rotor(path, turbine, steps):
+    fmu, refs = _instantiate(path, turbine=turbine, wind_speed=WIND, rotor_speed=SPEED)
+    vr_in, vr_out, values_in, values_out, set_real, do_step, get_real = _c_calls(fmu, refs)
     component = fmu.component
     t, t0 = 0.0, time.perf_counter()
     for k in range(steps):
@@ -107,11 +112,7 @@ def bench_alternated(path, turbine, steps):
                                   nominal_rotor_speed=SPEED)
     state = rotor.initial_state(model)
     fmu, refs = _instantiate(path, turbine=turbine, wind_speed=WIND, rotor_speed=SPEED)
-    vr_in = (fmi2ValueReference * 4)(*(refs[n] for n in INPUTS))
-    vr_out = (fmi2ValueReference * 7)(*(refs[n] for n in OUTPUTS))
-    values_in, values_out = (fmi2Real * 4)(), (fmi2Real * 7)()
-    set_real, do_step, get_real = (getattr(fmu.dll, n) for n in
-                                   ("fmi2SetReal", "fmi2DoStep", "fmi2GetReal"))
+    vr_in, vr_out, values_in, values_out, set_real, do_step, get_real = _c_calls(fmu, refs)
     component, clock = fmu.component, time.perf_counter
     core, through_fmpy = np.empty(steps), np.empty(steps)
     t = 0.0
