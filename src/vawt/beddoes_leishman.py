@@ -229,9 +229,7 @@ def step_terms(values, alpha_in, speed_in, dt):
         b1, b2, b5 = p[_B1], p[_B2], p[_B5]
         inv_tp, inv_tf0, inv_tv0 = p[_INV_TP], p[_INV_TF0], p[_INV_TV0]
         t, v, a = terms[i], speed_in[i], alpha_in[i]
-        # the exponents and the speed terms (one loop: LLVM does not vectorize a loop that writes
-        # this many rows, and split into loops of three rows each the square root and the
-        # divisions cost more than they gain, measured); then the exponentials
+        # the exponents and the speed terms in one scalar loop (see above), then the exponentials
         for b in range(nc):
             u = max(v[b], MIN_SPEED)
             mach = min(u * inv_sound, MACH_LIMIT)

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from vawt.errors import InputError
 from vawt.reynolds_blend import breakpoint_tables
 
 #: Angle-of-attack grid step of the resampled tables [rad] (0.1 deg).
@@ -295,6 +296,7 @@ def _tabulated_nodes(table: AirfoilTable, cd_max: float, extension: DeepStallExt
 #: How the tables of neighbouring Reynolds numbers are combined (:func:`build_polar`).
 REYNOLDS_INTERPOLATIONS = ("grid", "breakpoints")
 
+
 def build_polar(name, source, tables, aspect_ratio, extension=None, has_moment=True,
                 reynolds_interpolation="grid") -> Polar:
     """Assemble the tables of one airfoil into a :class:`Polar`.
@@ -324,8 +326,8 @@ def build_polar(name, source, tables, aspect_ratio, extension=None, has_moment=T
     Polar
     """
     if reynolds_interpolation not in REYNOLDS_INTERPOLATIONS:
-        raise ValueError(f"reynolds_interpolation must be one of {REYNOLDS_INTERPOLATIONS}, "
-                         f"got {reynolds_interpolation!r}")
+        raise InputError(source, "reynolds_interpolation", f"must be one of "
+                         f"{REYNOLDS_INTERPOLATIONS}, got {reynolds_interpolation!r}")
     cd_max = max_drag_coefficient(aspect_ratio)
     reynolds = np.array([t.reynolds for t in tables], dtype=float)
     if reynolds_interpolation == "breakpoints" and reynolds.size > 1:
