@@ -34,7 +34,7 @@ from vawt.geometry import (
     swept_surface,
 )
 from vawt.turbine import Turbine, check_columns
-from vawt.wind import incoming_velocity
+from vawt.wind import incoming_surface
 
 #: Dynamic-stall time constant factor: tau = 3.7 c / |V| (the author's code).
 STALL_TIME_FACTOR = 3.7
@@ -540,17 +540,11 @@ def _incoming(model: RotorModel, time, wind_speed, surge_position, surge_velocit
         v0[0] = wind_speed - surge_velocity  # the swept surface moves with the platform
         return v0, float(wind_speed)
     else:
-        v0 = np.empty((3, model.rows, model.columns))
-        sampled = incoming_velocity(
-            model.field,
-            model.sampled_centroid,
-            time,
-            wind_speed,
-            surge_position,
-            model.rotor_center_height,
+        v0 = np.empty((3, model.rows, model.columns))  # the sampled columns, then V_m
+        mean_wind = incoming_surface(
+            model.field, model.sampled_centroid, model.sampled, model.frontal_weights, time,
+            wind_speed, surge_position, model.rotor_center_height, v0,
         )
-        v0[:, :, model.sampled] = sampled
-        mean_wind = rotor_wind.mean_over_rotor(model, sampled[0])
     v0[0] -= surge_velocity  # the swept surface moves with the platform
     return v0, mean_wind
 

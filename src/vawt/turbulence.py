@@ -219,6 +219,40 @@ def _outside(box: TurbulenceBox, p: np.ndarray) -> InputError:
     )
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _inside(shape, fx, fy, fz):
+    """Whether index coordinates (s, j, k) lie within the box (s: any finite cell index)."""
+    nx, ny, nz = shape
+    tol = _EDGE_TOLERANCE_CELLS
+    return (
+        -_X_LIMIT_CELLS < fx < _X_LIMIT_CELLS
+        and -tol <= fy <= ny - 1 + tol
+        and -tol <= fz <= nz - 1 + tol
+    )
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _interpolate(rows, shape, fx, fy, fz, c):
+    """Component ``c`` of the trilinear interpolation at index coordinates (s, j, k) inside the
+    box (:func:`_inside`) [m/s]: periodic along the wind, held to the last cell laterally and
+    vertically, so that points on the top faces (and within rounding of them) use it."""
+    nx, ny, nz = shape
+    plane = ny * nz
+    cs = math.floor(fx)
+    cy = min(max(math.floor(fy), 0.0), ny - 2.0)
+    cz = min(max(math.floor(fz), 0.0), nz - 2.0)
+    ws, wy, wz = fx - cs, fy - cy, fz - cz  # weights (1 - w, w): exact grid values at 0, 1
+    base = (int(cs) % nx) * plane + int(cy) * nz + int(cz)
+    # one axis at a time: z, y, x
+    v00 = rows[base, c] * (1.0 - wz) + rows[base, 3 + c] * wz
+    v01 = rows[base + nz, c] * (1.0 - wz) + rows[base + nz, 3 + c] * wz
+    v10 = rows[base + plane, c] * (1.0 - wz) + rows[base + plane, 3 + c] * wz
+    v11 = rows[base + plane + nz, c] * (1.0 - wz) + rows[base + plane + nz, 3 + c] * wz
+    w0 = v00 * (1.0 - wy) + v01 * wy
+    w1 = v10 * (1.0 - wy) + v11 * wy
+    return w0 * (1.0 - ws) + w1 * ws
+
+
 @njit(cache=True, error_model="numpy")
 def _trilinear(rows, shape, scale, offset, x, y, z, out):
     """Trilinear interpolation at ground-frame points into ``out`` (3, n) [m/s]; False if any
@@ -227,37 +261,88 @@ def _trilinear(rows, shape, scale, offset, x, y, z, out):
     ``rows`` is the packed box of :class:`TurbulenceBox` (one row per grid point holding the
     point and the one above it, three components each); ``x`` is already ``x - U t``. The
     index coordinates are f = p * scale + offset. Compiled (numba): as NumPy array operations
-    the gathers, weights and range checks cost about 40 us per rotor step. Along the wind the
-    cell index wraps (periodic); laterally and vertically it is held to the last cell, so that
-    points on the top faces (and within rounding of the faces) use it.
+    the gathers, weights and range checks cost about 40 us per rotor step.
     """
-    nx, ny, nz = shape
-    plane = ny * nz
-    tol = _EDGE_TOLERANCE_CELLS
     for p in range(x.size):
         fx = x[p] * scale[0] + offset[0]  # index coordinates (s, j, k)   (frozen turbulence)
         fy = y[p] * scale[1] + offset[1]
         fz = z[p] * scale[2] + offset[2]
-        if not (
-            -_X_LIMIT_CELLS < fx < _X_LIMIT_CELLS
-            and -tol <= fy <= ny - 1 + tol
-            and -tol <= fz <= nz - 1 + tol
-        ):
+        if not _inside(shape, fx, fy, fz):
             return False
-        cs = math.floor(fx)
-        cy = min(max(math.floor(fy), 0.0), ny - 2.0)
-        cz = min(max(math.floor(fz), 0.0), nz - 2.0)
-        ws, wy, wz = fx - cs, fy - cy, fz - cz  # weights (1 - w, w): exact grid values at 0, 1
-        base = (int(cs) % nx) * plane + int(cy) * nz + int(cz)
-        for c in range(3):  # one axis at a time: z, y, x
-            v00 = rows[base, c] * (1.0 - wz) + rows[base, 3 + c] * wz
-            v01 = rows[base + nz, c] * (1.0 - wz) + rows[base + nz, 3 + c] * wz
-            v10 = rows[base + plane, c] * (1.0 - wz) + rows[base + plane, 3 + c] * wz
-            v11 = rows[base + plane + nz, c] * (1.0 - wz) + rows[base + plane + nz, 3 + c] * wz
-            w0 = v00 * (1.0 - wy) + v01 * wy
-            w1 = v10 * (1.0 - wy) + v11 * wy
-            out[c, p] = w0 * (1.0 - ws) + w1 * ws
+        for c in range(3):
+            out[c, p] = _interpolate(rows, shape, fx, fy, fz, c)
     return True
+
+
+@njit(cache=True, error_model="numpy")
+def _trilinear_columns(rows, shape, scale, offset, points, x_shift, z_shift, advected,
+                       wind_speed, columns, weights, out):
+    """The incoming wind at the rotor's sampled surface elements, written into their columns.
+
+    ``points`` (3, N_r, n) are the element centroids in the rotor frame [m]; ``x_shift`` and
+    ``z_shift`` [m] take them into the box's frame (surge, rotor-centre height), ``advected`` is
+    U t [m]; ``columns`` (n,) are the surface columns the points belong to and ``weights``
+    (N_r, n) their frontal-area weights adding up to 1. Writes the fluctuations, with
+    ``wind_speed`` [m/s] added to the x component, into ``out[:, r, columns[j]]``
+    (3, N_r, N_c) and returns the weighted mean of that x component [m/s], or NaN if a point
+    lies outside the box or is not finite (``out`` is then incomplete). The same arithmetic as
+    :func:`vawt.wind.incoming_velocity` through :func:`sample_stacked`, in one pass instead of
+    that, the scatter into the columns and the mean as NumPy calls (about 20 us per 20 x 36
+    rotor step).
+    """
+    mean = 0.0
+    for r in range(points.shape[1]):
+        for j in range(points.shape[2]):
+            fx = ((points[0, r, j] + x_shift) - advected) * scale[0] + offset[0]  # (s, j, k)
+            fy = points[1, r, j] * scale[1] + offset[1]
+            fz = (points[2, r, j] + z_shift) * scale[2] + offset[2]
+            if not _inside(shape, fx, fy, fz):
+                return np.nan
+            k = columns[j]
+            out[0, r, k] = _interpolate(rows, shape, fx, fy, fz, 0) + wind_speed
+            out[1, r, k] = _interpolate(rows, shape, fx, fy, fz, 1)
+            out[2, r, k] = _interpolate(rows, shape, fx, fy, fz, 2)
+            mean += weights[r, j] * out[0, r, k]
+    return mean
+
+
+def sample_columns(box: TurbulenceBox, points, x_shift, z_shift, time, wind_speed, columns,
+                   weights, out):
+    """The incoming wind (fluctuations plus ``wind_speed`` along x) at rotor-frame points,
+    written into the surface columns they belong to, and its weighted mean along x.
+
+    Parameters
+    ----------
+    box : TurbulenceBox
+    points : numpy.ndarray
+        Points [m] in the rotor frame, (3, N_r, n), float64, C-contiguous.
+    x_shift, z_shift : float
+        Added to x (the platform's surge) and z (the rotor-centre height) [m].
+    time : float
+        Time [s] (the box is advected by ``box.mean_wind_speed * time``).
+    wind_speed : float
+        Mean wind speed [m/s], added to the x component.
+    columns : numpy.ndarray
+        (n,) integer surface columns of the points.
+    weights : numpy.ndarray
+        (N_r, n) weights of the mean, adding up to 1.
+    out : numpy.ndarray
+        (3, N_r, N_c) float64: ``out[:, r, columns[j]]`` is written, the other columns not.
+
+    Returns
+    -------
+    float or None
+        sum(w V_x) [m/s]; None if a point lies outside the box or a value is not finite, for
+        the caller to take the checked path (:func:`sample_stacked`, whose error names the box
+        and the range). The values are those of :func:`sample_stacked` with ``wind_speed``
+        added, bit for bit.
+    """
+    scale, offset = box._consts
+    mean = _trilinear_columns(
+        box._rows, box.shape, scale, offset, points, float(x_shift), float(z_shift),
+        box.mean_wind_speed * time, float(wind_speed), columns, weights, out,
+    )
+    return None if math.isnan(mean) else mean
 
 
 def sample_stacked(box: TurbulenceBox, x, y, z, time):

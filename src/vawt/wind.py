@@ -7,7 +7,7 @@ time-varying ``wind_speed`` is added to the X component.
 
 import numpy as np
 
-from vawt.turbulence import sample_stacked
+from vawt.turbulence import sample_columns, sample_stacked
 
 
 def incoming_velocity(field, points, time, wind_speed, surge_position, center_height):
@@ -43,3 +43,44 @@ def incoming_velocity(field, points, time, wind_speed, surge_position, center_he
     )
     out[0] += wind_speed
     return out
+
+
+def incoming_surface(field, points, columns, weights, time, wind_speed, surge_position,
+                     center_height, out):
+    """:func:`incoming_velocity` at the rotor's sampled surface elements with a turbulence box,
+    written into their columns, and the weighted mean of its X component.
+
+    Parameters
+    ----------
+    field : vawt.turbulence.TurbulenceBox
+    points : numpy.ndarray
+        Element centroids in the rotor frame [m], (3, N_r, n), C-contiguous.
+    columns : numpy.ndarray
+        (n,) surface columns of the points.
+    weights : numpy.ndarray
+        (N_r, n) weights adding up to 1 (:func:`vawt.rotor_wind.frontal_weights`, normalised).
+    time, wind_speed, surge_position, center_height : float
+        As :func:`incoming_velocity`.
+    out : numpy.ndarray
+        (3, N_r, N_c) [m/s]: the columns ``columns`` are written.
+
+    Returns
+    -------
+    float
+        sum(w V_x) [m/s] over the points. The velocities are those of
+        :func:`incoming_velocity`, bit for bit; the mean differs from
+        :func:`vawt.rotor_wind.mean_over_rotor` by the order of summation only.
+
+    Raises
+    ------
+    InputError
+        As :func:`incoming_velocity`, for points outside the box.
+    """
+    mean = sample_columns(field, points, surge_position, center_height, time, wind_speed,
+                          columns, weights, out)
+    if mean is None:  # outside the box, or not finite: the checked path (raises for the former)
+        sampled = incoming_velocity(field, points, time, wind_speed, surge_position,
+                                    center_height)
+        out[:, :, columns] = sampled
+        mean = float(np.ravel(sampled[0]) @ np.ravel(weights))
+    return mean

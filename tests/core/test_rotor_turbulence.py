@@ -3,10 +3,12 @@
 import numpy as np
 import pytest
 
+from vawt.errors import InputError
 from vawt.io.turbines import load_turbine
 from vawt.rotor import build_rotor, initial_state, step
+from vawt.rotor_wind import rotor_mean_wind_speed
 from vawt.turbulence import TurbulenceBox, uniform_box
-from vawt.wind import incoming_velocity
+from vawt.wind import incoming_surface, incoming_velocity
 
 OMEGA = 33.6 * 2 * np.pi / 60
 
@@ -68,3 +70,30 @@ def test_elements_outside_the_box_are_an_error(sandia):
     model = build_rotor(sandia, field=box, rotor_center_height=3.0)
     with pytest.raises(ValueError, match="outside the box"):
         step(model, initial_state(model), 0.01, 8.0, OMEGA)
+
+
+def test_sampling_into_the_surface_columns_is_the_checked_sampling_bit_for_bit(sandia):
+    # vawt.wind.incoming_surface (one compiled pass: sample, scatter, mean) against
+    # incoming_velocity on the same points, for several times and surge positions.
+    box = _random_box()
+    model = build_rotor(sandia, field=box, rotor_center_height=13.0)
+    points, columns = model.sampled_centroid, model.sampled
+    for t, surge in ((0.0, 0.0), (1.37, 0.31), (55.5, -1.2)):
+        out = np.full((3, model.rows, model.columns), np.nan)
+        mean = incoming_surface(box, points, columns, model.frontal_weights, t, 8.0, surge,
+                                13.0, out)
+        expected = incoming_velocity(box, points, t, 8.0, surge, center_height=13.0)
+        np.testing.assert_array_equal(out[:, :, columns], expected)
+        others = np.setdiff1d(np.arange(model.columns), columns)
+        assert np.isnan(out[:, :, others]).all()  # the downwind columns are left alone
+        # The weighted mean, summed in another order: equal within a few ulp of 8 m/s.
+        assert mean == pytest.approx(rotor_mean_wind_speed(model, t, 8.0, surge), abs=1e-13)
+
+
+def test_sampling_outside_the_box_names_the_box_and_the_range(sandia):
+    box = _random_box()
+    model = build_rotor(sandia, field=box, rotor_center_height=13.0)
+    out = np.empty((3, model.rows, model.columns))
+    with pytest.raises(InputError, match=r"turbulence box random.*height z from"):
+        incoming_surface(box, model.sampled_centroid, model.sampled, model.frontal_weights,
+                         0.0, 8.0, 0.0, 40.0, out)  # the rotor 27 m higher: above the box
