@@ -534,7 +534,7 @@ def initial_state(model: RotorModel, azimuth=0.0, time=0.0) -> RotorState:
 
 def _incoming(model: RotorModel, time, wind_speed, surge_position, surge_velocity):
     """V0 at every surface element (rotor-relative), before the downwind columns get V_m, and
-    the rotor-mean wind of the same samples (:func:`vawt.rotor_wind.mean_over_rotor`)."""
+    the rotor-mean wind of the same samples (:func:`vawt.wind.incoming_surface`)."""
     if model.field is None:
         v0 = np.zeros((3, model.rows, model.columns))
         v0[0] = wind_speed - surge_velocity  # the swept surface moves with the platform

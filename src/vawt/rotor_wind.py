@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from vawt.wind import incoming_velocity
+from vawt.wind import incoming_surface
 
 
 def surface_frontal_weights(surface, sampled) -> np.ndarray:
@@ -36,12 +36,6 @@ def frontal_weights(model) -> np.ndarray:
     """Frontal area A_e |n_x| [m2] of every surface element that samples V0, shape
     (N_r, n_sampled), in the order of ``model.sampled_centroid``."""
     return surface_frontal_weights(model.surface, model.sampled)
-
-
-def mean_over_rotor(model, incoming_x) -> float:
-    """Frontal-area mean [m/s] of ``incoming_x``, the X component of V0 (ground frame) at the
-    sampled surface elements, shape (N_r, n_sampled): sum(w_e V0_x,e) / sum(w_e)."""
-    return float(np.ravel(incoming_x) @ np.ravel(model.frontal_weights))
 
 
 def rotor_mean_wind_speed(model, time, wind_speed, surge_position=0.0) -> float:
@@ -65,14 +59,16 @@ def rotor_mean_wind_speed(model, time, wind_speed, surge_position=0.0) -> float:
     float
         sum(w_e V0_x,e) / sum(w_e) over the sampled elements, w_e = A_e |n_x,e| (module
         docstring); the wind in the ground frame (the platform's surge velocity is not taken off).
-        Exactly ``wind_speed`` without a turbulence box. The box is sampled by
-        :func:`vawt.wind.incoming_velocity`, as the rotor step samples it.
+        Exactly ``wind_speed`` without a turbulence box. The box is sampled and summed by
+        :func:`vawt.wind.incoming_surface`, as the rotor step does it (the same number, bit for
+        bit).
     """
     if model.field is None:
         return float(wind_speed)
-    sampled = incoming_velocity(model.field, model.sampled_centroid, time, wind_speed,
-                                surge_position, model.rotor_center_height)
-    return mean_over_rotor(model, sampled[0])
+    scratch = np.empty((3, model.rows, model.columns))
+    return incoming_surface(model.field, model.sampled_centroid, model.sampled,
+                            model.frontal_weights, time, wind_speed, surge_position,
+                            model.rotor_center_height, scratch)
 
 
 def box_coverage(box, model, duration=None):

@@ -67,9 +67,8 @@ def incoming_surface(field, points, columns, weights, time, wind_speed, surge_po
     Returns
     -------
     float
-        sum(w V_x) [m/s] over the points. The velocities are those of
-        :func:`incoming_velocity`, bit for bit; the mean differs from
-        :func:`vawt.rotor_wind.mean_over_rotor` by the order of summation only.
+        sum(w V_x) [m/s] over the points, summed row by row in the order of ``points``. The
+        velocities are those of :func:`incoming_velocity`, bit for bit.
 
     Raises
     ------

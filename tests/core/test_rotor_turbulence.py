@@ -86,8 +86,11 @@ def test_sampling_into_the_surface_columns_is_the_checked_sampling_bit_for_bit(s
         np.testing.assert_array_equal(out[:, :, columns], expected)
         others = np.setdiff1d(np.arange(model.columns), columns)
         assert np.isnan(out[:, :, others]).all()  # the downwind columns are left alone
-        # The weighted mean, summed in another order: equal within a few ulp of 8 m/s.
-        assert mean == pytest.approx(rotor_mean_wind_speed(model, t, 8.0, surge), abs=1e-13)
+        # The frontal-area mean from the checked samples, summed in another order (a dot
+        # product): equal within a few ulp of 8 m/s.
+        weights = model.frontal_weights
+        assert mean == pytest.approx(float(np.sum(expected[0] * weights)), abs=1e-13)
+        assert mean == rotor_mean_wind_speed(model, t, 8.0, surge)  # the same sum, exactly
 
 
 def test_sampling_outside_the_box_names_the_box_and_the_range(sandia):
