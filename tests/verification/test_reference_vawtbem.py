@@ -9,6 +9,7 @@ docs/validation.md ("Agreement with the author's implementation").
 
 import math
 import warnings
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -26,9 +27,28 @@ def _csv(name):
     return np.genfromtxt(DATA / name, delimiter=",", names=True)
 
 
-def _run(model, wind, omega, dt, duration, every=None):
-    """Step from the initial state; loads per step and, with ``every``, a per-step callback."""
+def _author_start(model, wind, omega):
+    """The state the author's program starts from (VAWT-BEM ``simulateDeepwind``, first step).
+
+    Attached flow, and V_i and the filter's v' both set to the quasi-steady induction V_iq that
+    the first evaluation finds without induction (the bounded momentum balance, P 2); the
+    filter's input is held there over the first step (his dV_iq/dt = 0 on it). The 25 s
+    reference runs carry the transient from this start: from zero induction instead the
+    4 m/s torque over the averaging window (t = 16.08 .. 25 s) is 1.0 % higher here and
+    1.8 % higher in his program, against 0.03 % from this start (docs/validation.md).
+    """
     state = initial_state(model)
+    first, _ = step(model, state, 0.0, wind, omega)  # dt = 0: V_iq at t = 0, nothing advanced
+    q = first.quasi_steady_induced_velocity
+    return replace(
+        state, induced_velocity=q.copy(), inflow_intermediate=q.copy(),
+        quasi_steady_induced_velocity=q.copy(),
+    )
+
+
+def _run(model, wind, omega, dt, duration, every=None):
+    """Step from the author's start; loads per step and, with ``every``, a per-step callback."""
+    state = _author_start(model, wind, omega)
     n = int(round(duration / dt))
     thrust, torque = np.empty(n), np.empty(n)
     for k in range(n):
@@ -54,13 +74,11 @@ def sandia():
     return load_turbine("sandia17m")
 
 
-# The author's power curve: 25 s per wind speed from zero induction, means over the last 5
-# revolutions (README). The same here. Tolerance 1 % (issue 11 item 1): measured at most
-# 0.42 % (thrust) and 0.99 % (torque, 12 m/s: there the author's own mean rises by 0.93 % from
-# dt = 0.01 to 0.00125 s, this code's falls by 0.15 %) except the torque at 4 m/s, +1.01 %: a
-# difference of the model, the same at every dt in both codes (+0.92 % at dt = 0.0025 s, below),
-# cause not found. Held to 1.05 % there, listed in docs/validation.md.
-TORQUE_TOLERANCE = {4.0: 0.0105}
+# The author's power curve: 25 s per wind speed from his start (_author_start), means over the
+# last 5 revolutions (README). The same here. Tolerance 1 % (issue 11 item 1): measured at most
+# 0.34 % (thrust) and 0.99 % (torque, 12 m/s: there the author's own mean rises by 0.93 % from
+# dt = 0.01 to 0.00125 s, this code's falls by 0.15 %); 4 m/s +0.13 % (it was +1.01 % from zero
+# induction: the start-up transient, not the model; docs/validation.md).
 @pytest.mark.slow
 @pytest.mark.parametrize("row", range(9))
 def test_sandia17m_power_curve_within_one_percent(sandia, row):
@@ -70,14 +88,13 @@ def test_sandia17m_power_curve_within_one_percent(sandia, row):
     thrust, torque, _ = _run(model, wind, SANDIA_SPEED, SANDIA_DT, 25.0)
     t, q = _tail_means(thrust, torque, SANDIA_SPEED, SANDIA_DT, 5, count=math.ceil)
     assert t == pytest.approx(ref["mean_thrust_N"], rel=0.01)
-    assert q == pytest.approx(ref["mean_torque_Nm"], rel=TORQUE_TOLERANCE.get(wind, 0.01))
+    assert q == pytest.approx(ref["mean_torque_Nm"], rel=0.01)
 
 
 # The same curve with dt = 0.0025 s in both programs, where the author's time-step error is
 # small (at 12 m/s 0.06 % from dt = 0.0025 to 0.00125 s, against 0.87 % from 0.01 to
 # 0.0025 s): the comparison of the two implementations of the model. Tolerance 1 %
-# (issue 11 item 1): measured at most 0.40 % (thrust) and 0.92 % (torque, 4 m/s; 0.27 %
-# at every other wind speed).
+# (issue 11 item 1): measured at most 0.08 % (thrust) and 0.27 % (torque, 8 m/s).
 @pytest.mark.slow
 @pytest.mark.parametrize("row", range(9))
 def test_sandia17m_power_curve_at_small_step_within_one_percent(sandia, row):
@@ -99,11 +116,11 @@ def _merz130m(kind, tmp_path):
 
 
 # The author's 130 m C_P curve at 8 m/s: 100 s runs (the README: 80-100 s), means over the last
-# 2 revolutions. Tolerance 1 % (issue 11 item 1): measured at most 0.26 % (as run) and 0.25 %
-# (bundled: chord 3.9391 m against 3.9306 m as run, 60 file elements resampled to 20 rows).
-# The probe's induction factor: measured within 0.8 % of the reference; held to 2 % (the
-# reference prints 4-5 digits and the probe is one element, whose share of the 2P ripple
-# differs with the time integration).
+# 2 revolutions, both from the author's start. Tolerance 1 % (issue 11 item 1): measured at
+# most 0.12 % (as run) and 0.18 % (bundled: chord 3.9391 m against 3.9306 m as run, 60 file
+# elements resampled to 20 rows). The probe's induction factor: measured 0.33-0.56 % below
+# the reference; held to 2 % (the reference prints 4-5 digits and the probe is one element,
+# whose share of the 2P ripple differs with the time integration).
 @pytest.mark.slow
 @pytest.mark.parametrize("kind", ["as_run", "bundled"])
 def test_merz130m_cp_curve_within_one_percent(kind, tmp_path):
