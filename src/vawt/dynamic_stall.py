@@ -8,10 +8,10 @@ Each model offers the same contract (:class:`StallModel`):
 - ``memory``: the number of further state channels per blade element,
 
 over the state arrays that the rotor's state record holds: the separation s (N_r, N_c), an
-int8 flag (N_r, N_c) and the model's memory (N_r, N_c, memory); all zero at the start (attached
-flow, and for ``beddoes_leishman`` "not started"). The inputs are the angle of attack, the
-relative speed and the static coefficients at the end of the step, the Oye time constant
-3.7 c / |V| and the step; the outputs are the coefficients the loads use.
+int8 flag (N_r, N_c) and the model's memory (memory, N_r, N_c), stored by channel; all zero
+at the start (attached flow, and for ``beddoes_leishman`` "not started"). The inputs are the
+angle of attack, the relative speed and the static coefficients at the end of the step, the
+Oye time constant 3.7 c / |V| and the step; the outputs are the coefficients the loads use.
 
 ``oye`` is the modified Oye model of the method's author, with the Kirchhoff relation on the lift
 only (drag and moment stay static); ``beddoes_leishman`` is the Beddoes-Leishman model in the
@@ -362,7 +362,7 @@ class StallModel:
     parameters, update : callable
         As the module documentation describes.
     memory : int
-        Further state channels per blade element (the last axis of the memory array).
+        Further state channels per blade element (the first axis of the memory array).
     advance : callable, optional
         The lift update with the model's quasi-steady input at the start of the step,
         ``advance(params, s, flag, s_q_start, alpha, cl_q, tau, dt) -> (s, flag, C_L, s_q)``,

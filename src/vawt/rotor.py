@@ -121,8 +121,9 @@ class RotorState:
     inflow_time_constant : numpy.ndarray
         Last TUDk tau1 of every surface element [s], (N_r, N_c); 0: unknown.
     stall_memory : numpy.ndarray
-        Further states of the stall model per blade element, shape (N_r, N_c, n) with n
-        = :attr:`vawt.dynamic_stall.StallModel.memory` (0 for ``oye`` and ``none``).
+        Further states of the stall model per blade element, shape (n, N_r, N_c) (by channel,
+        each an (N_r, N_c) field) with n = :attr:`vawt.dynamic_stall.StallModel.memory` (0 for
+        ``oye`` and ``none``).
     """
 
     time: float
@@ -528,7 +529,7 @@ def initial_state(model: RotorModel, azimuth=0.0, time=0.0) -> RotorState:
         quasi_steady_separation=np.zeros(shape),
         stall_time_constant=np.zeros(shape),
         inflow_time_constant=np.zeros(shape),
-        stall_memory=np.zeros((*shape, MODELS[model.dynamic_stall].memory)),
+        stall_memory=np.zeros((MODELS[model.dynamic_stall].memory, *shape)),
     )
 
 

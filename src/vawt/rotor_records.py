@@ -257,7 +257,7 @@ class StallState(NamedTuple):
     time_constant : numpy.ndarray
         3.7 c / |V| of the last step [s]; 0 where unknown.
     memory : numpy.ndarray
-        Further states of the model, (N_r, N_c, n) (:attr:`vawt.rotor.RotorState.stall_memory`;
+        Further states of the model, (n, N_r, N_c) (:attr:`vawt.rotor.RotorState.stall_memory`;
         n = 0 for ``oye`` and ``none``).
     """
 

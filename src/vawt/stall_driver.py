@@ -184,7 +184,7 @@ def run_pitching(polar: Polar, model: str, motion: PitchingMotion, reynolds=None
                               chord=np.array([motion.chord]), **extra)
     s = np.zeros((1, 1))
     flag = np.zeros((1, 1), dtype=np.int8)
-    memory = np.zeros((1, 1, stall.memory))
+    memory = np.zeros((stall.memory, 1, 1))
     out = np.empty((t.size, 3))
     dt = motion.time_step
     for n in range(t.size):

@@ -92,7 +92,7 @@ def _blade_pass(polar, tsr, revolutions=3, steps=360, sign=1.0):
     dt = 2 * np.pi / (omega * steps)
     p = beddoes_leishman_parameters({polar.name: polar}, (polar.name,), np.array([1e6]),
                                     chord=np.array([chord]))
-    s, flag, mem = np.zeros((1, 1)), np.zeros((1, 1), np.int8), np.zeros((1, 1, MEMORY_SIZE))
+    s, flag, mem = np.zeros((1, 1)), np.zeros((1, 1), np.int8), np.zeros((MEMORY_SIZE, 1, 1))
     out, static = [], []
     for a, v in zip(alpha, speed, strict=True):
         a2, v2 = np.full((1, 1), a), np.full((1, 1), v)
@@ -148,7 +148,7 @@ def test_zero_step_returns_the_last_coefficients(du21):
                                     chord=np.array([CHORD]))
     a, v = np.full((1, 1), 0.15), np.full((1, 1), 40.0)
     q = lookup(du21, a, np.full((1, 1), RE))
-    s, flag, mem = np.zeros((1, 1)), np.zeros((1, 1), np.int8), np.zeros((1, 1, MEMORY_SIZE))
+    s, flag, mem = np.zeros((1, 1)), np.zeros((1, 1), np.int8), np.zeros((MEMORY_SIZE, 1, 1))
     for k in range(5):
         a = np.full((1, 1), 0.15 + 0.01 * k)
         q = lookup(du21, a, np.full((1, 1), RE))
@@ -163,7 +163,7 @@ def test_rotor_runs_with_beddoes_leishman_and_its_state_round_trips():
     turbine = load_turbine("sandia17m")
     model = build_rotor(turbine, dynamic_stall="beddoes_leishman", nominal_rotor_speed=3.52)
     state = initial_state(model)
-    assert state.stall_memory.shape == (model.rows, model.columns, MEMORY_SIZE)
+    assert state.stall_memory.shape == (MEMORY_SIZE, model.rows, model.columns)
     for _ in range(40):
         state, out = step(model, state, 0.01, 7.0, 3.52)
     assert np.isfinite([out.thrust, out.aero_torque]).all()
