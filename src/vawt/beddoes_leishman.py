@@ -196,12 +196,15 @@ _BLOCK = 64
 #: between 0 and 1 (else 0).
 _N_SCRATCH = MEMORY_SIZE + 5
 _S_SEP, _S_CL, _S_CD, _S_CM, _S_BAND = range(MEMORY_SIZE, _N_SCRATCH)
+#: Rows of the scratch array of the input-only terms (the order of :data:`_T_U` ...).
+(_T_U, _T_INV_U, _T_INV_M, _T_BETA, _T_INV_BETA, _T_DS, _T_TA, _T_TQ, _T_KMQ2, _T_LP, _T_EA,
+ _T_EQ, _T_E1, _T_E2, _T_E5, _T_EMQ, _T_EP, _T_EF0, _T_EV, _T_SIN, _T_COS) = range(21)
+_N_TERMS = 21
 _SCRATCH_TYPE = types.Array(types.float64, 2, "C")
 
 
-@intrinsic
-def _stack_scratch(typingctx):
-    """A float64 array (_N_SCRATCH, _BLOCK), C order, on the stack of the compiled caller.
+def _stack_array(n_rows):
+    """An intrinsic that gives a float64 array (n_rows, _BLOCK), C order, on the stack.
 
     Why on the stack: LLVM vectorizes a loop only if it can tell that the loop's stores do not
     overwrite what the loop reads, and for arrays that the caller passes (or that NumPy
@@ -213,19 +216,27 @@ def _stack_scratch(typingctx):
     has no owner (a null meminfo): it must not outlive the call, so it is never returned or
     stored.
     """
-    def codegen(context, builder, signature, args):
-        intp = context.get_value_type(types.intp)
-        data = cgutils.alloca_once(builder, ir.DoubleType(), size=_N_SCRATCH * _BLOCK)
-        array = make_array(_SCRATCH_TYPE)(context, builder)
-        populate_array(
-            array, data=data,
-            shape=[ir.Constant(intp, _N_SCRATCH), ir.Constant(intp, _BLOCK)],
-            strides=[ir.Constant(intp, 8 * _BLOCK), ir.Constant(intp, 8)],
-            itemsize=ir.Constant(intp, 8), meminfo=None,
-        )
-        return array._getvalue()
+    @intrinsic
+    def stack_array(typingctx):
+        def codegen(context, builder, signature, args):
+            intp = context.get_value_type(types.intp)
+            data = cgutils.alloca_once(builder, ir.DoubleType(), size=n_rows * _BLOCK)
+            array = make_array(_SCRATCH_TYPE)(context, builder)
+            populate_array(
+                array, data=data,
+                shape=[ir.Constant(intp, n_rows), ir.Constant(intp, _BLOCK)],
+                strides=[ir.Constant(intp, 8 * _BLOCK), ir.Constant(intp, 8)],
+                itemsize=ir.Constant(intp, 8), meminfo=None,
+            )
+            return array._getvalue()
 
-    return _SCRATCH_TYPE(), codegen
+        return _SCRATCH_TYPE(), codegen
+
+    return stack_array
+
+
+_stack_scratch = _stack_array(_N_SCRATCH)
+_stack_terms = _stack_array(_N_TERMS)
 
 
 @njit(cache=True, error_model="numpy")
@@ -303,6 +314,7 @@ def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in,
     n_alpha = tables.shape[1]
     mem = memory  # (a short name in the element's code)
     out = _stack_scratch()
+    tt = _stack_terms()
     for i in range(rows):
         p = values[i]
         table = tables[i]
@@ -319,8 +331,43 @@ def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in,
         inv_tp, inv_tf0, inv_tv0 = p[_INV_TP], p[_INV_TF0], p[_INV_TV0]
         for b0 in range(0, nc, _BLOCK):
             n = min(_BLOCK, nc - b0)
-            for lane in range(n):
-                b = b0 + lane
+            for lane in range(n):  # the terms of the inputs alone (vectorized)
+                b = np.uint64(b0 + lane)  # unsigned: no test of a negative index
+                # speed, Mach number and time constants
+                u = max(speed_in[i, b], MIN_SPEED)
+                mach = min(u * inv_sound, MACH_LIMIT)
+                beta2 = 1.0 - mach * mach
+                beta = math.sqrt(beta2)
+                ds = 2.0 * u * dt * inv_c  # (UA 1.5b)
+                m2b = mach * mach * beta
+                den_a = (1.0 - mach) + 0.5 * cna0 * m2b * ab  # 1 / k_alpha (UA 1.11a)
+                den_q = (1.0 - mach) + cna0 * m2b * ab  # 1 / k_q (UA 1.11b)
+                den_mq = 15.0 * (1.0 - mach) + 1.5 * cna0 * a5b5 * beta * mach * mach  # 7 / k_mq
+                tt[_T_U, lane], tt[_T_INV_U, lane], tt[_T_INV_M, lane] = u, 1.0 / u, 1.0 / mach
+                tt[_T_BETA, lane], tt[_T_INV_BETA, lane], tt[_T_DS, lane] = beta, 1.0 / beta, ds
+                tt[_T_TA, lane] = 0.75 * t_i * (1.0 / den_a)  # (UA 1.10a)
+                tt[_T_TQ, lane] = 0.75 * t_i * (1.0 / den_q)  # (UA 1.10b)
+                # k_mq^2, k_mq = 7 / (15 (1 - M) + 1.5 C_nalpha A5 b5 beta M^2)
+                tt[_T_KMQ2, lane] = 49.0 / (den_mq * den_mq)
+                # the decay factors: the low-pass filter, cut-off max(1, U) ... Hz (UA 1.7-1.8),
+                tt[_T_LP, lane] = exp_element(-2.0 * dt * max(1.0, u) * filt * inv_c)
+                # exp(-dt / (2 T_alpha)), exp(-dt / (2 T_q)) (UA 1.18b, 1.19b),
+                tt[_T_EA, lane] = exp_element(-_TWO_THIRDS * dt * den_a * inv_t_i)
+                tt[_T_EQ, lane] = exp_element(-_TWO_THIRDS * dt * den_q * inv_t_i)
+                # exp(-b1 beta^2 ds / 2), exp(-b2 ...), exp(-b5 ...) (UA 1.15-1.16, 1.26),
+                tt[_T_E1, lane] = exp_element(-0.5 * ds * beta2 * b1)
+                tt[_T_E2, lane] = exp_element(-0.5 * ds * beta2 * b2)
+                tt[_T_E5, lane] = exp_element(-0.5 * b5 * beta2 * ds)
+                # exp(-dt / (2 k_mq^2 T_I)) (UA 1.29),
+                tt[_T_EMQ, lane] = exp_element(-0.5 / 49.0 * dt * inv_t_i * den_mq * den_mq)
+                # exp(-ds / (2 T_p)) (UA 1.35b), exp(-ds / (2 T_f0)) (UA 1.36b),
+                # exp(-ds / (2 T_V0)) (UA 1.47)
+                tt[_T_EP, lane] = exp_element(-0.5 * ds * inv_tp)
+                tt[_T_EF0, lane] = exp_element(-0.5 * ds * inv_tf0)
+                tt[_T_EV, lane] = exp_element(-0.5 * ds * inv_tv0)
+                tt[_T_SIN, lane], tt[_T_COS, lane] = sincos_element(alpha_in[i, b])
+            for lane in range(n):  # the chain (vectorized)
+                b = np.uint64(b0 + lane)  # unsigned: no test of a negative index
                 alpha, speed = alpha_in[i, b], speed_in[i, b]
                 cl_q, cd_q, cm_q = cl_q_in[i, b], cd_q_in[i, b], cm_q_in[i, b]
                 # deviation 2: restart beyond the cut-out
@@ -337,20 +384,11 @@ def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in,
                 )
                 m_dp, m_cnpot, m_cnp = mem[_M_DP, i, b], mem[_M_CNPOT, i, b], mem[_M_CNP, i, b]
                 m_tauv, m_cnv, m_cv = mem[_M_TAUV, i, b], mem[_M_CNV, i, b], mem[_M_CV, i, b]
-                # The terms of the inputs alone: speed, Mach number and time constants.
-                u = max(speed, MIN_SPEED)
-                mach = min(u * inv_sound, MACH_LIMIT)
-                beta2 = 1.0 - mach * mach
-                beta = math.sqrt(beta2)
-                ds = 2.0 * u * dt * inv_c  # (UA 1.5b)
-                m2b = mach * mach * beta
-                den_a = (1.0 - mach) + 0.5 * cna0 * m2b * ab  # 1 / k_alpha (UA 1.11a)
-                den_q = (1.0 - mach) + cna0 * m2b * ab  # 1 / k_q (UA 1.11b)
-                den_mq = 15.0 * (1.0 - mach) + 1.5 * cna0 * a5b5 * beta * mach * mach  # 7 / k_mq
-                inv_u, inv_mach, inv_beta = 1.0 / u, 1.0 / mach, 1.0 / beta
+                u, inv_u, inv_mach = tt[_T_U, lane], tt[_T_INV_U, lane], tt[_T_INV_M, lane]
+                beta, inv_beta = tt[_T_BETA, lane], tt[_T_INV_BETA, lane]
+                ds = tt[_T_DS, lane]  # (UA 1.5b)
                 cna = cna0 * inv_beta  # C_nalpha_circ
-                # Low-pass filter of alpha, q and Kq (UA 1.7-1.8), cut-off max(1, U) ... Hz.
-                lp = exp_element(-2.0 * dt * max(1.0, u) * filt * inv_c)
+                lp = tt[_T_LP, lane]  # low-pass filter of alpha, q and Kq (UA 1.7-1.8)
                 # deviation 2: no jump at the +-pi wrap
                 af_prev = alpha if first else _near(m_af, alpha)
                 af = lp * af_prev + (1.0 - lp) * alpha
@@ -366,21 +404,18 @@ def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in,
                 kq = (q - q_prev) * inv_dt
                 kqf = lp * kqf_prev + (1.0 - lp) * kq
                 # Non-circulatory (impulsive) terms (UA 1.10-1.19, 1.29).
-                t_alpha = 0.75 * t_i * (1.0 / den_a)  # (UA 1.10a)
-                t_q = 0.75 * t_i * (1.0 / den_q)  # (UA 1.10b)
-                eh = exp_element(-_TWO_THIRDS * dt * den_a * inv_t_i)  # exp(-dt / (2 T_alpha))
+                t_alpha, t_q = tt[_T_TA, lane], tt[_T_TQ, lane]  # (UA 1.10a, 1.10b)
+                eh = tt[_T_EA, lane]  # exp(-dt / (2 T_alpha))
                 # (UA 1.18b)
                 kpa = _lag(0.0 if first else m_kpa, eh * eh, eh, kaf, kaf_prev)
                 cn_alpha_nc = 4.0 * t_alpha * (kaf - kpa) * inv_mach  # (UA 1.18a)
-                eh = exp_element(-_TWO_THIRDS * dt * den_q * inv_t_i)  # exp(-dt / (2 T_q))
+                eh = tt[_T_EQ, lane]  # exp(-dt / (2 T_q))
                 # (UA 1.19b)
                 kpq = _lag(0.0 if first else m_kpq, eh * eh, eh, kqf, kqf_prev)
                 cn_q_nc = -t_q * (kqf - kpq) * inv_mach  # (UA 1.19a)
                 cn_aq_nc = cn_alpha_nc + cn_q_nc  # (UA 1.17)
-                # Circulatory terms: shed-wake deficiencies (UA 1.13-1.16),
-                # exp(-b1 beta^2 ds / 2), exp(-b2 beta^2 ds / 2).
-                e1 = exp_element(-0.5 * ds * beta2 * b1)
-                e2 = exp_element(-0.5 * ds * beta2 * b2)
+                # Circulatory terms: shed-wake deficiencies (UA 1.13-1.16).
+                e1, e2 = tt[_T_E1, lane], tt[_T_E2, lane]
                 d_af = af - af_prev
                 d_qf = qf - qf_prev
                 x1 = (0.0 if first else m_x1) * e1 * e1 + a1 * d_af * e1  # (UA 1.15a)
@@ -390,21 +425,19 @@ def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in,
                 x3 = (0.0 if first else m_x3) * e1 * e1 + a1 * d_qf * e1  # (UA 1.16a)
                 x4 = (0.0 if first else m_x4) * e2 * e2 + a2 * d_qf * e2
                 cn_q_circ = 0.5 * cna * qf - x3 - x4  # (UA 1.16)
-                e5 = exp_element(-0.5 * b5 * beta2 * ds)  # exp(-b5 beta^2 ds / 2)
+                e5 = tt[_T_E5, lane]
                 k3q = (0.0 if first else m_k3q) * e5 * e5 + a5 * d_qf * e5  # (UA 1.26)
                 cm_q_circ = -cna0 * (qf - k3q) * c * (inv_beta * inv_u / 16.0)  # (UA 1.25)
                 cn_pot = cn_aq_circ + cn_aq_nc  # (UA 1.20)
-                # k_mq^2, k_mq = 7 / (15 (1 - M) + 1.5 C_nalpha A5 b5 beta M^2)
-                k_mq2 = 49.0 / (den_mq * den_mq)
-                # exp(-dt / (2 k_mq^2 T_I))
-                eh = exp_element(-0.5 / 49.0 * dt * inv_t_i * den_mq * den_mq)
+                k_mq2 = tt[_T_KMQ2, lane]
+                eh = tt[_T_EMQ, lane]  # exp(-dt / (2 k_mq^2 T_I))
                 # (UA 1.29)
                 k2q = _lag(0.0 if first else m_k2q, eh * eh, eh, kqf, kqf_prev)
                 cm_q_nc = -_SEVEN_TWELFTHS * k_mq2 * t_i * (kqf - k2q) * inv_mach  # (UA 1.29)
                 cc_pot = cna * alpha_e * alpha  # González: alpha in place of tan(alpha_e + alpha0)
-                # Leading-edge pressure lag (UA 1.35), exp(-ds / (2 T_p)).
+                # Leading-edge pressure lag (UA 1.35).
                 cn_pot_prev = cn_pot if first else m_cnpot
-                eh = exp_element(-0.5 * ds * inv_tp)
+                eh = tt[_T_EP, lane]
                 # (UA 1.35b)
                 dp = _lag(0.0 if first else m_dp, eh * eh, eh, cn_pot, cn_pot_prev)
                 cn_prime = cn_pot - dp  # (UA 1.35a)
@@ -418,7 +451,7 @@ def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in,
                     table[ia, 2] + wa * (table[ia + 1, 2] - table[ia, 2]),
                     alpha_f, alpha0, cna, cd0, cm0,
                 )
-                e0 = exp_element(-0.5 * ds * inv_tf0)  # T_fc = T_fm = T_f0 (sigma1c = sigma1m = 1)
+                e0 = tt[_T_EF0, lane]  # T_fc = T_fm = T_f0 (sigma1c = sigma1m = 1)
                 dfc = _lag(mem[_M_DFC, i, b], e0 * e0, e0, fpc, mem[_M_FPC, i, b])
                 dfm = _lag(mem[_M_DFM, i, b], e0 * e0, e0, fpm, mem[_M_FPM, i, b])
                 sigma = mem[_M_SIG, i, b]  # exp(-ds / (2 T_f)) = e0^sigma1, sigma1 in {0.5, 1, 2}
@@ -437,7 +470,7 @@ def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in,
                 # Vortex lift (UA 1.47-1.52).
                 c_v = cn_aq_circ * (1.0 - kirchhoff)  # (UA 1.50), Gonzalez
                 tau_v = 0.0 if first else m_tauv
-                eh = exp_element(-0.5 * ds * inv_tv0)  # T_V = T_V0 (sigma3 = 1, González)
+                eh = tt[_T_EV, lane]  # T_V = T_V0 (sigma3 = 1, González)
                 if (tau_v > t_vl) & (kaf * dalpha0 > 0.0):
                     cn_v = m_cnv * eh * eh * eh * eh  # exp(-2 ds / T_V), González
                 else:
@@ -447,7 +480,7 @@ def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in,
                 # Outputs (UA 1.53, 1.40, 1.2, 1.45, 1.57).
                 cn = cn_fs + cn_v if tau_v > 0.0 else cn_fs  # (UA 1.53)
                 cc = cc_pot * (math.sqrt(max(fpp_c, 0.0)) - GONZALEZ_FACTOR)  # (UA 1.40), eta_e = 1
-                sa, ca = sincos_element(alpha)
+                sa, ca = tt[_T_SIN, lane], tt[_T_COS, lane]
                 cl = cn * ca + cc * sa  # (UA 1.2a)
                 cd = cn * sa - cc * ca + cd0  # (UA 1.2b)
                 cm_common = cm_q_circ - 0.25 * cn_alpha_nc + cm_q_nc  # (UA 1.27) with 1.25, 1.29
@@ -522,17 +555,17 @@ def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in,
             # the block's results into the output arrays, one array per loop (vectorized)
             for k in range(MEMORY_SIZE):
                 for lane in range(n):
-                    mem_new[k, i, b0 + lane] = out[k, lane]
+                    mem_new[k, i, np.uint64(b0 + lane)] = out[k, lane]
             for lane in range(n):
-                sep_new[i, b0 + lane] = out[_S_SEP, lane]
+                sep_new[i, np.uint64(b0 + lane)] = out[_S_SEP, lane]
             for lane in range(n):
-                cl_out[i, b0 + lane] = out[_M_CL, lane]
+                cl_out[i, np.uint64(b0 + lane)] = out[_M_CL, lane]
             for lane in range(n):
-                cd_out[i, b0 + lane] = out[_M_CD, lane]
+                cd_out[i, np.uint64(b0 + lane)] = out[_M_CD, lane]
             for lane in range(n):
-                cm_out[i, b0 + lane] = out[_M_CM, lane]
+                cm_out[i, np.uint64(b0 + lane)] = out[_M_CM, lane]
             for lane in range(n):
-                flag_new[i, b0 + lane] = 1
+                flag_new[i, np.uint64(b0 + lane)] = 1
     return sep_new, flag_new, mem_new, cl_out, cd_out, cm_out
 
 
