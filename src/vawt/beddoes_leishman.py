@@ -48,6 +48,7 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 from numba.np.arrayobj import make_array, populate_array
 
+from vawt import vector_math
 from vawt.beddoes_leishman_constants import (  # noqa: F401 (re-exported)
     _A1,
     _A2,
@@ -87,7 +88,7 @@ from vawt.beddoes_leishman_constants import (  # noqa: F401 (re-exported)
     derived_parameters,
 )
 from vawt.polars import ALPHA_STEP
-from vawt.vector_math import exp_element, sincos_element
+from vawt.vector_math import sincos_element
 
 #: Largest Mach number used in the chain: the theory is compressible but OpenFAST warns above
 #: 0.3 (UA_CheckMachNumber); faster blade elements use M = 0.3.
@@ -114,6 +115,44 @@ _TWO_THIRDS, _ONE_THIRD, _SEVEN_TWELFTHS = 2.0 / 3.0, 1.0 / 3.0, 7.0 / 12.0
 
 
 # --------------------------------------------------------------------------- the chain
+
+#: Below this argument e^x is not a normal number (ln of the smallest normal double, 2^-1022).
+_EXP_NORMAL_MIN = -708.3964185322641
+#: Above this argument :func:`exp_decay` gives +inf (2^n in one factor needs n <= 1023).
+_EXP_DECAY_MAX = 709.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def exp_decay(x):
+    """e^x [-] of a decay exponent ``x`` [-]: :func:`vawt.vector_math.exp_element` bit for bit
+    for -708.396 <= x <= 709 (the chain's exponents are <= 0), 0 below, +inf above.
+
+    exp_element's algorithm (Cephes: the magic-number rounding, Cody-Waite reduction, the Pade
+    form) with the scale 2^n in one factor instead of two: exact, and the same result, for a
+    normal e^x, where the second factor (for subnormal results) is not needed. For x below the
+    normal range it gives 0 where exp_element gives a subnormal number (less than 2.3e-308, a
+    decay factor indistinguishable from 0 in the chain); above 709 +inf (exp_element: finite up
+    to 709.78); NaN stays NaN.
+    Vectorizable like exp_element and about a quarter fewer operations (the ten decay factors of
+    :func:`bl_arrays` took 21 of its 70 us with exp_element, measured).
+    """
+    xc = x if x > _EXP_NORMAL_MIN else _EXP_NORMAL_MIN
+    xc = xc if xc < _EXP_DECAY_MAX else _EXP_DECAY_MAX
+    shifted = xc * vector_math._LOG2E + vector_math._ROUNDING_MAGIC
+    n_float = shifted - vector_math._ROUNDING_MAGIC
+    n = vector_math._bits_from_float(shifted) - vector_math._bits_from_float(
+        vector_math._ROUNDING_MAGIC)
+    r = (xc - n_float * vector_math._LN2_HI) - n_float * vector_math._LN2_LO
+    rr = r * r
+    p = r * ((vector_math._EXP_P0 * rr + vector_math._EXP_P1) * rr + vector_math._EXP_P2)
+    q = (((vector_math._EXP_Q0 * rr + vector_math._EXP_Q1) * rr + vector_math._EXP_Q2) * rr
+         + vector_math._EXP_Q3)
+    e_r = 1.0 + 2.0 * (p / (q - p))
+    value = e_r * vector_math._float_from_bits((n + 1023) << 52)
+    value = 0.0 if x < _EXP_NORMAL_MIN else value
+    value = math.inf if x > _EXP_DECAY_MAX else value
+    return x if x != x else value
+
 
 
 @njit(cache=True, inline="always")
@@ -350,21 +389,21 @@ def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in,
                 # k_mq^2, k_mq = 7 / (15 (1 - M) + 1.5 C_nalpha A5 b5 beta M^2)
                 tt[_T_KMQ2, lane] = 49.0 / (den_mq * den_mq)
                 # the decay factors: the low-pass filter, cut-off max(1, U) ... Hz (UA 1.7-1.8),
-                tt[_T_LP, lane] = exp_element(-2.0 * dt * max(1.0, u) * filt * inv_c)
+                tt[_T_LP, lane] = exp_decay(-2.0 * dt * max(1.0, u) * filt * inv_c)
                 # exp(-dt / (2 T_alpha)), exp(-dt / (2 T_q)) (UA 1.18b, 1.19b),
-                tt[_T_EA, lane] = exp_element(-_TWO_THIRDS * dt * den_a * inv_t_i)
-                tt[_T_EQ, lane] = exp_element(-_TWO_THIRDS * dt * den_q * inv_t_i)
+                tt[_T_EA, lane] = exp_decay(-_TWO_THIRDS * dt * den_a * inv_t_i)
+                tt[_T_EQ, lane] = exp_decay(-_TWO_THIRDS * dt * den_q * inv_t_i)
                 # exp(-b1 beta^2 ds / 2), exp(-b2 ...), exp(-b5 ...) (UA 1.15-1.16, 1.26),
-                tt[_T_E1, lane] = exp_element(-0.5 * ds * beta2 * b1)
-                tt[_T_E2, lane] = exp_element(-0.5 * ds * beta2 * b2)
-                tt[_T_E5, lane] = exp_element(-0.5 * b5 * beta2 * ds)
+                tt[_T_E1, lane] = exp_decay(-0.5 * ds * beta2 * b1)
+                tt[_T_E2, lane] = exp_decay(-0.5 * ds * beta2 * b2)
+                tt[_T_E5, lane] = exp_decay(-0.5 * b5 * beta2 * ds)
                 # exp(-dt / (2 k_mq^2 T_I)) (UA 1.29),
-                tt[_T_EMQ, lane] = exp_element(-0.5 / 49.0 * dt * inv_t_i * den_mq * den_mq)
+                tt[_T_EMQ, lane] = exp_decay(-0.5 / 49.0 * dt * inv_t_i * den_mq * den_mq)
                 # exp(-ds / (2 T_p)) (UA 1.35b), exp(-ds / (2 T_f0)) (UA 1.36b),
                 # exp(-ds / (2 T_V0)) (UA 1.47)
-                tt[_T_EP, lane] = exp_element(-0.5 * ds * inv_tp)
-                tt[_T_EF0, lane] = exp_element(-0.5 * ds * inv_tf0)
-                tt[_T_EV, lane] = exp_element(-0.5 * ds * inv_tv0)
+                tt[_T_EP, lane] = exp_decay(-0.5 * ds * inv_tp)
+                tt[_T_EF0, lane] = exp_decay(-0.5 * ds * inv_tf0)
+                tt[_T_EV, lane] = exp_decay(-0.5 * ds * inv_tv0)
                 tt[_T_SIN, lane], tt[_T_COS, lane] = sincos_element(alpha_in[i, b])
             for lane in range(n):  # the chain (vectorized)
                 b = np.uint64(b0 + lane)  # unsigned: no test of a negative index

@@ -7,12 +7,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from numba import njit
 
 from vawt.beddoes_leishman import (
     MEMORY_NAMES,
     MEMORY_SIZE,
     beddoes_leishman_parameters,
     beddoes_leishman_update,
+    exp_decay,
 )
 from vawt.dynamic_stall import MODELS
 from vawt.io.section import load_section
@@ -20,6 +22,7 @@ from vawt.io.turbines import load_turbine
 from vawt.polars import AirfoilTable, build_polar, lookup
 from vawt.rotor import build_rotor, initial_state, step
 from vawt.stall_driver import PitchingMotion, pitching_kinematics, run_pitching
+from vawt.vector_math import exp_element
 
 DATA = Path(__file__).parent.parent / "data" / "openfast_ua_redfreq"
 #: The ua_redfreq case (UA2.dvr): U, c, 1 Hz, speed of sound, Re.
@@ -159,6 +162,54 @@ def test_zero_step_returns_the_last_coefficients(du21):
     assert flag.all() and MEMORY_NAMES[-3:] == ("cl", "cd", "cm")
 
 
+def test_elements_are_independent_across_blocks_and_rows(du21):
+    """Each element of a (2, 70) array, more than one block of the chain's loop (64), with angles
+    through +-180 deg, the blend bands and low speeds, steps as it does alone: the memory stored
+    by channel and the blocks must not mix elements. Bit for bit: the same operations per element
+    (no fused multiply-adds), whether an element falls in a vector or in the scalar remainder."""
+    rows, nc = 2, 70
+    p = beddoes_leishman_parameters({du21.name: du21}, (du21.name,) * rows, np.full(rows, RE),
+                                    chord=np.array([CHORD, 0.5 * CHORD]))
+    rng = np.random.default_rng(12)
+    base = rng.uniform(-np.pi, np.pi, (rows, nc))
+    base[0, :6] = np.radians([41.0, 43.0, 44.5, -42.0, 179.0, -179.5])  # blend band, wrap
+    speed = rng.uniform(0.0, 60.0, (rows, nc))
+    speed[1, :4] = [0.005, 0.3, 0.9, 1.5]  # below, in and above the low-speed blend band
+    s, flag, mem = np.zeros((rows, nc)), np.zeros((rows, nc), np.int8), np.zeros(
+        (MEMORY_SIZE, rows, nc))
+    alone = {(i, b): (np.zeros((1, 1)), np.zeros((1, 1), np.int8), np.zeros((MEMORY_SIZE, 1, 1)))
+             for i in range(rows) for b in range(nc)}
+    for k in range(4):
+        a = base + 0.05 * k * np.sin(base + k)
+        a = np.where(a > np.pi, a - 2 * np.pi, a)
+        q = lookup(du21, a, np.full(a.shape, RE))
+        s, flag, mem, cl, cd, cm = beddoes_leishman_update(p, s, flag, mem, a, speed, *q, None,
+                                                           0.01)
+        for (i, b), (s1, f1, m1) in alone.items():
+            p1 = type(p)(p.values[i:i + 1], p.tables[i:i + 1])
+            one = (a[i:i + 1, b:b + 1], speed[i:i + 1, b:b + 1])
+            q1 = tuple(x[i:i + 1, b:b + 1] for x in q)
+            s1, f1, m1, cl1, cd1, cm1 = beddoes_leishman_update(p1, s1, f1, m1, *one, *q1, None,
+                                                                0.01)
+            alone[i, b] = (s1, f1, m1)
+            assert (cl1[0, 0], cd1[0, 0], cm1[0, 0], s1[0, 0]) == (
+                cl[i, b], cd[i, b], cm[i, b], s[i, b]), (k, i, b)
+            np.testing.assert_array_equal(m1[:, 0, 0], mem[:, i, b])
+    assert flag.all() and np.abs(mem).max() > 0
+
+
+def test_a_memory_of_the_former_layout_is_refused(du21):
+    """The memory is stored by channel, (MEMORY_SIZE, N_r, N_c); the former element-by-element
+    layout (N_r, N_c, MEMORY_SIZE) must not be read as if it were the new one."""
+    p = beddoes_leishman_parameters({du21.name: du21}, (du21.name,), np.array([RE]),
+                                    chord=np.array([CHORD]))
+    a, v = np.full((1, 3), 0.1), np.full((1, 3), 40.0)
+    q = lookup(du21, a, np.full((1, 3), RE))
+    with pytest.raises(ValueError, match="MEMORY_SIZE, N_r, N_c"):
+        beddoes_leishman_update(p, np.zeros((1, 3)), np.ones((1, 3), np.int8),
+                                np.zeros((1, 3, MEMORY_SIZE)), a, v, *q, None, 0.01)
+
+
 def test_rotor_runs_with_beddoes_leishman_and_its_state_round_trips():
     turbine = load_turbine("sandia17m")
     model = build_rotor(turbine, dynamic_stall="beddoes_leishman", nominal_rotor_speed=3.52)
@@ -220,3 +271,30 @@ def test_no_ua_block_and_a_short_table_is_named(tmp_path):
         beddoes_leishman_parameters({"a": polar}, ("a",), np.array([1e6]), chord=np.array([1.0]))
     message = str(err.value)
     assert "short.dat" in message and "table 1" in message and "UA block" in message
+
+
+@njit(error_model="numpy")
+def _both_exps(x, decay, element):
+    for k in range(x.size):
+        decay[k] = exp_decay(x[k])
+        element[k] = exp_element(x[k])
+
+
+def test_exp_decay_is_exp_element_where_the_result_is_normal():
+    """exp_decay (one scale factor) against exp_element (two), which tests/core/test_vector_math
+    holds to the C library: the same double wherever e^x is a normal number, 0 below, inf above,
+    NaN through. Exact equality: for a normal result both scalings are exact multiplications by
+    powers of two of the same e_r."""
+    rng = np.random.default_rng(2612)
+    x = np.concatenate([
+        rng.uniform(-708.3964185322641, 709.0, 200_000), rng.uniform(-60.0, 0.0, 200_000),
+        np.arange(-40, 41) * math.log(2.0) / 2.0, [-708.3964185322641, 0.0, -0.0, 709.0],
+    ])
+    decay, element = np.empty_like(x), np.empty_like(x)
+    _both_exps(x, decay, element)
+    np.testing.assert_array_equal(decay, element)
+    special = np.array([-708.4, -745.0, -math.inf, 709.01, math.inf, math.nan])
+    decay, element = np.empty(6), np.empty(6)
+    _both_exps(special, decay, element)
+    assert list(decay[:5]) == [0.0, 0.0, 0.0, math.inf, math.inf] and math.isnan(decay[5])
+    assert 0.0 < element[0] < 2.3e-308  # where they differ: exp_element's subnormal
