@@ -283,15 +283,17 @@ def bl_arrays(values, tables, sep_in, flag, memory, alpha_in, speed_in, cl_q_in,
               dt):
     """Advance every blade element over dt; new arrays, the inputs untouched.
 
-    One loop body per element in five stages (the terms of the inputs alone: speed terms, ten
-    exponential decay factors, sin/cos alpha; attached flow; separated flow and vortex lift;
-    outputs; other states), which LLVM vectorizes (four elements at a time): it is written
-    without branches that LLVM cannot turn into selects (no loop, no call of the C library:
-    the exponentials and sines are :mod:`vawt.vector_math`'s, and every memory channel is read
-    whether the element restarts or not), each channel of the memory at t is read at unit
-    stride (the memory is stored by channel), and the results go to a scratch array on the
-    stack (:func:`_stack_scratch`), in blocks of :data:`_BLOCK` elements, copied to the output
-    arrays by plain loops after each block.
+    Per row, in blocks of up to :data:`_BLOCK` elements, two loops that LLVM vectorizes (four
+    elements at a time): the terms of the inputs alone (speed terms, ten exponential decay
+    factors by :func:`exp_decay`, sin/cos alpha), then the chain (attached flow; separated flow
+    and vortex lift; outputs; other states). Both are written without branches that LLVM cannot
+    turn into selects (no loop, no call of the C library, every memory channel read whether the
+    element restarts or not), read each channel of the memory at t at unit stride (the memory
+    is stored by channel) with an unsigned element index (a signed one is tested for a negative
+    value per element, which turns the loads into gathers of single elements), and write only
+    to scratch arrays on the stack (:func:`_stack_array`); plain loops then blend the elements
+    inside the blend bands (scalar, with the C library's cosine) and copy the block into the
+    output arrays. In one loop the terms and the chain took the same time (measured).
 
     Parameters
     ----------
