@@ -48,7 +48,6 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 from numba.np.arrayobj import make_array, populate_array
 
-from vawt import vector_math
 from vawt.beddoes_leishman_constants import (  # noqa: F401 (re-exported)
     _A1,
     _A2,
@@ -88,7 +87,7 @@ from vawt.beddoes_leishman_constants import (  # noqa: F401 (re-exported)
     derived_parameters,
 )
 from vawt.polars import ALPHA_STEP
-from vawt.vector_math import sincos_element
+from vawt.vector_math import exp_decay, sincos_element
 
 #: Largest Mach number used in the chain: the theory is compressible but OpenFAST warns above
 #: 0.3 (UA_CheckMachNumber); faster blade elements use M = 0.3.
@@ -115,45 +114,6 @@ _TWO_THIRDS, _ONE_THIRD, _SEVEN_TWELFTHS = 2.0 / 3.0, 1.0 / 3.0, 7.0 / 12.0
 
 
 # --------------------------------------------------------------------------- the chain
-
-#: Below this argument e^x is not a normal number (ln of the smallest normal double, 2^-1022).
-_EXP_NORMAL_MIN = -708.3964185322641
-#: Above this argument :func:`exp_decay` gives +inf (2^n in one factor needs n <= 1023).
-_EXP_DECAY_MAX = 709.0
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def exp_decay(x):
-    """e^x [-] of a decay exponent ``x`` [-]: :func:`vawt.vector_math.exp_element` bit for bit
-    for -708.396 <= x <= 709 (the chain's exponents are <= 0), 0 below, +inf above.
-
-    exp_element's algorithm (Cephes: the magic-number rounding, Cody-Waite reduction, the Pade
-    form) with the scale 2^n in one factor instead of two: exact, and the same result, for a
-    normal e^x, where the second factor (for subnormal results) is not needed. For x below the
-    normal range it gives 0 where exp_element gives a subnormal number (less than 2.3e-308, a
-    decay factor indistinguishable from 0 in the chain); above 709 +inf (exp_element: finite up
-    to 709.78); NaN stays NaN.
-    Vectorizable like exp_element and about a quarter fewer operations (the ten decay factors of
-    :func:`bl_arrays` took 21 of its 70 us with exp_element, measured).
-    """
-    xc = x if x > _EXP_NORMAL_MIN else _EXP_NORMAL_MIN
-    xc = xc if xc < _EXP_DECAY_MAX else _EXP_DECAY_MAX
-    shifted = xc * vector_math._LOG2E + vector_math._ROUNDING_MAGIC
-    n_float = shifted - vector_math._ROUNDING_MAGIC
-    n = vector_math._bits_from_float(shifted) - vector_math._bits_from_float(
-        vector_math._ROUNDING_MAGIC)
-    r = (xc - n_float * vector_math._LN2_HI) - n_float * vector_math._LN2_LO
-    rr = r * r
-    p = r * ((vector_math._EXP_P0 * rr + vector_math._EXP_P1) * rr + vector_math._EXP_P2)
-    q = (((vector_math._EXP_Q0 * rr + vector_math._EXP_Q1) * rr + vector_math._EXP_Q2) * rr
-         + vector_math._EXP_Q3)
-    e_r = 1.0 + 2.0 * (p / (q - p))
-    value = e_r * vector_math._float_from_bits((n + 1023) << 52)
-    value = 0.0 if x < _EXP_NORMAL_MIN else value
-    value = math.inf if x > _EXP_DECAY_MAX else value
-    return x if x != x else value
-
-
 
 @njit(cache=True, inline="always")
 def _grid_point(alpha, n):

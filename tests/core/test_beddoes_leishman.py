@@ -7,14 +7,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from numba import njit
 
 from vawt.beddoes_leishman import (
     MEMORY_NAMES,
     MEMORY_SIZE,
     beddoes_leishman_parameters,
     beddoes_leishman_update,
-    exp_decay,
 )
 from vawt.dynamic_stall import MODELS
 from vawt.io.section import load_section
@@ -22,7 +20,6 @@ from vawt.io.turbines import load_turbine
 from vawt.polars import AirfoilTable, build_polar, lookup
 from vawt.rotor import build_rotor, initial_state, step
 from vawt.stall_driver import PitchingMotion, pitching_kinematics, run_pitching
-from vawt.vector_math import exp_element
 
 DATA = Path(__file__).parent.parent / "data" / "openfast_ua_redfreq"
 #: The ua_redfreq case (UA2.dvr): U, c, 1 Hz, speed of sound, Re.
@@ -273,28 +270,3 @@ def test_no_ua_block_and_a_short_table_is_named(tmp_path):
     assert "short.dat" in message and "table 1" in message and "UA block" in message
 
 
-@njit(error_model="numpy")
-def _both_exps(x, decay, element):
-    for k in range(x.size):
-        decay[k] = exp_decay(x[k])
-        element[k] = exp_element(x[k])
-
-
-def test_exp_decay_is_exp_element_where_the_result_is_normal():
-    """exp_decay (one scale factor) against exp_element (two), which tests/core/test_vector_math
-    holds to the C library: the same double wherever e^x is a normal number, 0 below, inf above,
-    NaN through. Exact equality: for a normal result both scalings are exact multiplications by
-    powers of two of the same e_r."""
-    rng = np.random.default_rng(2612)
-    x = np.concatenate([
-        rng.uniform(-708.3964185322641, 709.0, 200_000), rng.uniform(-60.0, 0.0, 200_000),
-        np.arange(-40, 41) * math.log(2.0) / 2.0, [-708.3964185322641, 0.0, -0.0, 709.0],
-    ])
-    decay, element = np.empty_like(x), np.empty_like(x)
-    _both_exps(x, decay, element)
-    np.testing.assert_array_equal(decay, element)
-    special = np.array([-708.4, -745.0, -math.inf, 709.01, math.inf, math.nan])
-    decay, element = np.empty(6), np.empty(6)
-    _both_exps(special, decay, element)
-    assert list(decay[:5]) == [0.0, 0.0, 0.0, math.inf, math.inf] and math.isnan(decay[5])
-    assert 0.0 < element[0] < 2.3e-308  # where they differ: exp_element's subnormal

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from numba import njit
 
-from vawt.vector_math import atan2_element, exp_element, sincos_element
+from vawt.vector_math import atan2_element, exp_decay, exp_element, sincos_element
 
 
 @njit(error_model="numpy")
@@ -142,3 +142,30 @@ def test_sincos_special_values():
                                                                np.signbit(x[:4]))  # +-0 kept
     assert np.array_equal(cos_x[:4], np.ones(4))
     assert np.isnan(sin_x[4:]).all() and np.isnan(cos_x[4:]).all()  # as numpy: inf, NaN -> NaN
+
+
+@njit(error_model="numpy")
+def _both_exps(x, decay, element):
+    for k in range(x.size):
+        decay[k] = exp_decay(x[k])
+        element[k] = exp_element(x[k])
+
+
+def test_exp_decay_is_exp_element_where_the_result_is_normal():
+    """exp_decay (one scale factor) against exp_element (two), which tests/core/test_vector_math
+    holds to the C library: the same double wherever e^x is a normal number, 0 below, inf above,
+    NaN through. Exact equality: for a normal result both scalings are exact multiplications by
+    powers of two of the same e_r."""
+    rng = np.random.default_rng(2612)
+    x = np.concatenate([
+        rng.uniform(-708.3964185322641, 709.0, 200_000), rng.uniform(-60.0, 0.0, 200_000),
+        np.arange(-40, 41) * math.log(2.0) / 2.0, [-708.3964185322641, 0.0, -0.0, 709.0],
+    ])
+    decay, element = np.empty_like(x), np.empty_like(x)
+    _both_exps(x, decay, element)
+    np.testing.assert_array_equal(decay, element)
+    special = np.array([-708.4, -745.0, -math.inf, 709.01, math.inf, math.nan])
+    decay, element = np.empty(6), np.empty(6)
+    _both_exps(special, decay, element)
+    assert list(decay[:5]) == [0.0, 0.0, 0.0, math.inf, math.inf] and math.isnan(decay[5])
+    assert 0.0 < element[0] < 2.3e-308  # where they differ: exp_element's subnormal
