@@ -196,6 +196,35 @@ def _interpolate_sized(a0, a1, a2, b0, b1, b2, size_a, size_b, w, magnitude_dire
 
 
 @njit(cache=True, error_model="numpy")
+def blade_angles(place, nc):
+    """cos and sin of the azimuth psi0 + b dpsi of every blade b < ``nc`` (N_c), each (N_c,).
+
+    :func:`step` computes them once for :func:`blade_flow` and :func:`blade_forces` (each
+    pair is two calls of the C library: about 1.4 us per kernel at 36 columns).
+    """
+    cos_psi, sin_psi = np.empty(nc), np.empty(nc)
+    for b in range(nc):
+        psi = place.psi0 + b * place.dpsi
+        cos_psi[b], sin_psi[b] = math.cos(psi), math.sin(psi)
+    return cos_psi, sin_psi
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _column_pair(v0, vi, i, j, h, w, magdir):
+    """V0 + V_i between surface columns j (weight 1 - w) and h (weight w) of row i (R 3.4),
+    V0 and V_i interpolated each on its own (:func:`interpolate_vector`)."""
+    a0, a1, a2 = v0[0, i, j], v0[1, i, j], v0[2, i, j]
+    b0, b1, b2 = v0[0, i, h], v0[1, i, h], v0[2, i, h]
+    p0, p1, p2 = _interpolate_sized(a0, a1, a2, b0, b1, b2, _size(a0, a1, a2),
+                                    _size(b0, b1, b2), w, magdir)
+    a0, a1, a2 = vi[0, i, j], vi[1, i, j], vi[2, i, j]
+    b0, b1, b2 = vi[0, i, h], vi[1, i, h], vi[2, i, h]
+    q0, q1, q2 = _interpolate_sized(a0, a1, a2, b0, b1, b2, _size(a0, a1, a2),
+                                    _size(b0, b1, b2), w, magdir)
+    return p0 + q0, p1 + q1, p2 + q2
+
+
+@njit(cache=True, error_model="numpy")
 def blade_flow(blade, polars, place, inflow):
     """Relative flow and quasi-steady coefficients at every blade element (PHYSICS 2-4).
 
@@ -215,65 +244,60 @@ def blade_flow(blade, polars, place, inflow):
     BladeFlow
         With the quasi-steady lift C_Lq in ``cl``.
     """
+    cos_psi, sin_psi = blade_angles(place, inflow.incoming.shape[2])
+    return _blade_flow(blade, polars, place, inflow, cos_psi, sin_psi)
+
+
+@njit(cache=True, error_model="numpy")
+def _blade_flow(blade, polars, place, inflow, cos_psi, sin_psi):
+    """:func:`blade_flow` given :func:`blade_angles`."""
     v0, vi = inflow.incoming, inflow.induced_end
     rows, nc = v0.shape[1], v0.shape[2]
-    vx, vy = np.empty((rows, nc)), np.empty((rows, nc))
     speed, alpha = np.empty((rows, nc)), np.empty((rows, nc))
     cl, cd = np.empty((rows, nc)), np.empty((rows, nc))
     cm, tau = np.empty((rows, nc)), np.empty((rows, nc))
-    w, k0, psi0, dpsi = place.w, place.k0, place.psi0, place.dpsi
+    w, k0 = place.w, place.k0
     omega, magdir = place.rotor_speed, place.magnitude_direction
     position, chord_axis, normal_axis = blade.position, blade.chord_axis, blade.normal_axis
     re_factor, tau_factor = blade.reynolds_factor, blade.tau_factor
     row_polar, sizes = polars.row_polar, polars.sizes
-    # Passes over rows of blades: the interpolation and the projection on the airfoil axes, then
-    # |V|, the time constant and the angle (no calls, atan2_element is arithmetic only: LLVM
-    # vectorizes them), then the polar look-up (a table index per element). Record fields are
-    # read outside the element loops (each read inside one would cost a reference count).
-    cos_psi, sin_psi = np.empty(nc), np.empty(nc)
-    for b in range(nc):
-        cos_psi[b], sin_psi[b] = math.cos(psi0 + b * dpsi), math.sin(psi0 + b * dpsi)
-    # Blade b lies between columns lo = (b + k0) mod N_c and hi = (lo + 1) mod N_c: three runs
-    # of blades in which lo - b and hi - b are constant (first, b + 1 <= N_c - 1 - k0; the one
-    # blade whose hi wraps to 0; then the blades whose lo has wrapped), so that the loads are
-    # contiguous and the loop vectorizes.
-    last = nc - k0 - 1
-    # |V0| and |V_i| of every surface element for the magnitude-direction interpolation
-    size_v0, size_vi = np.zeros((rows, nc)), np.zeros((rows, nc))
-    if magdir:
-        for i in range(rows):
-            for j in range(nc):
-                size_v0[i, j] = _size(v0[0, i, j], v0[1, i, j], v0[2, i, j])
-                size_vi[i, j] = _size(vi[0, i, j], vi[1, i, j], vi[2, i, j])
-    runs = ((0, last, k0, k0 + 1), (last, last + 1, k0, k0 + 1 - nc),
-            (last + 1, nc, k0 - nc, k0 + 1 - nc))
+    # Passes over rows, each over contiguous elements with no calls, so that LLVM vectorizes
+    # them: V0 + V_i between every column j and the next (R 3.4), which all blades share (blade
+    # b lies between columns (b + k0) mod N_c and the next); the projection of each blade's
+    # on its airfoil axes, in two runs of blades in which the column is b + k0 and b + k0 - N_c;
+    # |V|, the time constant and the angle (atan2_element is arithmetic only); then the polar
+    # look-up (a table index per element). Record fields are read outside the element loops
+    # (each read inside one would cost a reference count). The interpolation per column and
+    # its |V0| and |V_i| computed where they are used took half the time of the
+    # interpolation per blade with the magnitudes from a pass of their own.
+    between = np.empty((3, rows, nc))
+    for i in range(rows):
+        for j in range(nc):
+            h = j + 1 if j + 1 < nc else 0
+            between[0, i, j], between[1, i, j], between[2, i, j] = _column_pair(
+                v0, vi, i, j, h, w, magdir
+            )
+    vxy = np.empty((2, rows, nc))
+    vx, vy = vxy[0], vxy[1]
     for i in range(rows):
         c0, c1, c2 = chord_axis[0, i], chord_axis[1, i], chord_axis[2, i]
         n0, n1, n2 = normal_axis[0, i], normal_axis[1, i], normal_axis[2, i]
         own_x, own_y = omega * position[1, i], omega * position[0, i]
-        for run in runs:
-            b_start, b_end, to_lo, to_hi = run
+        for run in range(2):
+            b_start, b_end = (0, nc - k0) if run == 0 else (nc - k0, nc)
+            shift = k0 if run == 0 else k0 - nc
             for b in range(b_start, b_end):
-                lo, hi = b + to_lo, b + to_hi
+                j = b + shift
                 cos_b, sin_b = cos_psi[b], sin_psi[b]
-                # V0 and V_i interpolated each on its own (R 3.4)
-                p0, p1, p2 = _interpolate_sized(
-                    v0[0, i, lo], v0[1, i, lo], v0[2, i, lo], v0[0, i, hi], v0[1, i, hi],
-                    v0[2, i, hi], size_v0[i, lo], size_v0[i, hi], w, magdir,
-                )
-                q0, q1, q2 = _interpolate_sized(
-                    vi[0, i, lo], vi[1, i, lo], vi[2, i, lo], vi[0, i, hi], vi[1, i, hi],
-                    vi[2, i, hi], size_vi[i, lo], size_vi[i, hi], w, magdir,
-                )
-                u0, u1, u2 = p0 + q0, p1 + q1, p2 + q2
+                u0, u1, u2 = between[0, i, j], between[1, i, j], between[2, i, j]
                 wx = cos_b * u0 + sin_b * u1 + own_x  # blade frame,
                 wy = cos_b * u1 - sin_b * u0 - own_y  # minus its motion
-                vx[i, b] = wx * c0 + wy * c1 + u2 * c2
-                vy[i, b] = wx * n0 + wy * n1 + u2 * n2
+                vxy[0, i, b] = wx * c0 + wy * c1 + u2 * c2
+                vxy[1, i, b] = wx * n0 + wy * n1 + u2 * n2
     for i in range(rows):
         row_tau, curvature = tau_factor[i], blade.curvature_length[i]
         for b in range(nc):
-            x, y = vx[i, b], vy[i, b]
+            x, y = vxy[0, i, b], vxy[1, i, b]
             v = math.sqrt(x * x + y * y)
             speed[i, b] = v
             tau[i, b] = row_tau / max(v, SMALL_VELOCITY)
@@ -301,15 +325,18 @@ def blade_forces(blade, place, flow):
     flow : BladeFlow
         With the dynamic lift C_L in ``cl``.
     """
+    cos_psi, sin_psi = blade_angles(place, flow.vx.shape[1])
+    return _blade_forces(blade, flow, cos_psi, sin_psi)
+
+
+@njit(cache=True, error_model="numpy")
+def _blade_forces(blade, flow, cos_psi, sin_psi):
+    """:func:`blade_forces` given :func:`blade_angles`."""
     rows, nc = flow.vx.shape
     force = np.empty((3, rows, nc))
     chord_axis, normal_axis = blade.chord_axis, blade.normal_axis
     force_factor = blade.force_factor
     vx_all, vy_all, speed, cl_all, cd_all = flow.vx, flow.vy, flow.speed, flow.cl, flow.cd
-    cos_psi, sin_psi = np.empty(nc), np.empty(nc)
-    for b in range(nc):
-        psi = place.psi0 + b * place.dpsi
-        cos_psi[b], sin_psi[b] = math.cos(psi), math.sin(psi)
     for i in range(rows):  # rows outside, blades inside: contiguous, vectorized
         x0, x1, x2 = chord_axis[0, i], chord_axis[1, i], chord_axis[2, i]
         y0, y1, y2 = normal_axis[0, i], normal_axis[1, i], normal_axis[2, i]
@@ -628,7 +655,8 @@ def step(blade, polars, surface, stall, place, inflow, stall_state, settings, li
         inflow and the stall state at the end of the step, in one flat record.
     """
     inflow = inflow_at_end(surface, inflow, settings)
-    flow = blade_flow(blade, polars, place, inflow)
+    cos_psi, sin_psi = blade_angles(place, inflow.incoming.shape[2])
+    flow = _blade_flow(blade, polars, place, inflow, cos_psi, sin_psi)
     flow, stall_end = stall_update(stall, stall_state, flow, settings.dt)
     cl = flow.cl  # a fresh array of blade_flow or stall_update: scaled in place
     for i in range(cl.shape[0]):
@@ -636,7 +664,7 @@ def step(blade, polars, surface, stall, place, inflow, stall_state, settings, li
         if f != 1.0:
             for b in range(cl.shape[1]):
                 cl[i, b] *= f
-    force = blade_forces(blade, place, flow)
+    force = _blade_forces(blade, flow, cos_psi, sin_psi)
     loads = rotor_loads(blade, place, flow, force)
     inflow_end = induction_update(surface, place, force, inflow, settings)
     return StepResult(
