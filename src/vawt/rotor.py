@@ -242,6 +242,8 @@ def _stall_rows(name, parameters, rows):
 
 
 _F8, _I1 = np.dtype(np.float64), np.dtype(np.int8)
+#: The compiled step's ``incoming`` for uniform wind: it fills V0 itself (size 0: never written).
+_NO_INCOMING = np.zeros((3, 0, 0))
 #: The compiled step numba chose on a model's first step, by id of the model: (weak reference
 #: to the model, the compiled function's entry point, weak reference to the state of the last
 #: step or None) (:func:`_compiled_step`).
@@ -625,16 +627,9 @@ def placement(model: RotorModel, azimuth, rotor_speed) -> rotor_kernels.BladePla
     -------
     vawt.rotor_kernels.BladePlacement
     """
-    nc = model.columns
-    dpsi = 2.0 * np.pi / nc
-    # Blade b sits between columns (b + k0) mod N_c and the next with weights 1 - w and w.
-    frac = (azimuth / dpsi - 0.5) % nc
-    whole = int(frac)
-    # (positional: the fields in their order, k0, w, psi0, dpsi, rotor_speed, real_every,
-    # magnitude_direction; a keyword call costs a microsecond of the step)
-    return rotor_kernels.BladePlacement(
-        whole % nc, float(frac - whole), float(azimuth), float(dpsi), float(rotor_speed),
-        nc // model.blades, model.blade_interpolation == "magnitude_direction",
+    return rotor_kernels.placement(
+        float(azimuth), float(rotor_speed), model.columns, model.blades,
+        model.blade_interpolation == "magnitude_direction",
     )
 
 
@@ -678,37 +673,52 @@ def step(
     tuple
         (RotorState at t + dt, RotorOutputs at t + dt).
     """
-    nc = model.columns
     time = state.time + dt
     psi0 = state.azimuth + rotor_speed * dt
-    settings = rotor_kernels.InflowFilter(model.inflow_radius, model.inflow_time_scale, float(dt))
-    v0, mean_wind = _incoming(model, time, wind_speed, surge_position, surge_velocity)
     theta = 0.0
-    if model.rotor_frame == "mean_wind":
-        theta = frame_angle(model, v0)
-        c, s_ = np.cos(theta), np.sin(theta)
-        v0 = np.stack([c * v0[0] + s_ * v0[1], c * v0[1] - s_ * v0[0], v0[2]])  # into the frame
-    vi = state.induced_velocity
-    inflow = rotor_kernels.SurfaceInflow(  # incoming, induced, intermediate, quasi_steady,
-        v0, vi, state.inflow_intermediate, state.quasi_steady_induced_velocity,  # induced_end,
-        vi, state.inflow_time_constant,  # time_constant
-    )
-    place = placement(model, psi0 - theta, rotor_speed)  # azimuth in the rotor frame
+    if model.field is None and model.rotor_frame == "fixed":
+        # uniform wind: the compiled step fills V0 (_incoming's first branch)
+        v0, mean_wind = _NO_INCOMING, float(wind_speed)
+    else:
+        v0, mean_wind = _incoming(model, time, wind_speed, surge_position, surge_velocity)
+        if model.rotor_frame == "mean_wind":
+            theta = frame_angle(model, v0)
+            c, s_ = np.cos(theta), np.sin(theta)
+            v0 = np.stack([c * v0[0] + s_ * v0[1], c * v0[1] - s_ * v0[0], v0[2]])  # into the frame
     memory = state.stall_memory
     if model.stall_rows is not None:  # all in one compiled call
         lift_factor = _ONES.get(model.rows) if model.lift_factor is None else model.lift_factor
+        pr, pc = model.probe
+        # (positional: the fields of StepInputs in their order; a keyword call costs a
+        # microsecond of the step)
+        inputs = rotor_kernels.StepInputs(
+            float(psi0 - theta), float(rotor_speed), float(dt), float(model.inflow_radius),
+            float(model.inflow_time_scale), float(wind_speed - surge_velocity),
+            int(model.blades), model.blade_interpolation == "magnitude_direction", pr, pc,
+        )
+        arrays = rotor_kernels.StateArrays(
+            state.separation, state.stall_flag, state.quasi_steady_separation,
+            state.stall_time_constant, memory, state.inflow_intermediate,
+            state.induced_velocity, state.quasi_steady_induced_velocity,
+            state.inflow_time_constant,
+        )
         result = _compiled_step(model, state, v0, (
-            model.sections, model.airfoil_tables, model.cells, model.stall_rows, place, inflow,
-            rotor_kernels.StallState(
-                state.separation, state.stall_flag, state.quasi_steady_separation,
-                state.stall_time_constant, memory,
-            ),
-            settings,
-            lift_factor,
+            model.sections, model.airfoil_tables, model.cells, model.stall_rows, inputs, v0,
+            arrays, lift_factor,
         ))
-        (alpha, force, thrust, side, torque, induced, intermediate, quasi_steady, inflow_tau,
-         s, flag, s_q, tau, memory) = result
+        (alpha, force, thrust, side, torque, alpha_probe, induced_probe, induced, intermediate,
+         quasi_steady, inflow_tau, s, flag, s_q, tau, memory) = result
     else:
+        if v0 is _NO_INCOMING:
+            v0 = _incoming(model, time, wind_speed, surge_position, surge_velocity)[0]
+        settings = rotor_kernels.InflowFilter(model.inflow_radius, model.inflow_time_scale,
+                                              float(dt))
+        vi = state.induced_velocity
+        inflow = rotor_kernels.SurfaceInflow(  # incoming, induced, intermediate, quasi_steady,
+            v0, vi, state.inflow_intermediate, state.quasi_steady_induced_velocity,  # induced_end,
+            vi, state.inflow_time_constant,  # time_constant
+        )
+        place = placement(model, psi0 - theta, rotor_speed)  # azimuth in the rotor frame
         # V_i(t + dt) predicted; V_m downwind (R 3.2)
         inflow = rotor_kernels.inflow_at_end(model.cells, inflow, settings)
         flow = rotor_kernels.blade_flow(model.sections, model.airfoil_tables, place, inflow)
@@ -742,10 +752,10 @@ def step(
         thrust, side, torque = loads
         induced, intermediate, quasi_steady = new.induced, new.intermediate, new.quasi_steady
         inflow_tau = new.time_constant
-    pr, pc = model.probe
-    k0, w = place.k0, place.w
-    ahead, behind = (pc - k0) % nc, (pc - k0 - 1) % nc
-    alpha_probe = (1.0 - w) * alpha[pr, ahead] + w * alpha[pr, behind]
+        pr, pc = model.probe
+        ahead, behind = (pc - place.k0) % model.columns, (pc - place.k0 - 1) % model.columns
+        alpha_probe = (1.0 - place.w) * alpha[pr, ahead] + place.w * alpha[pr, behind]
+        induced_probe = induced[0, pr, pc]
     new_state = _record(RotorState, {
         "time": time, "azimuth": psi0, "separation": s, "stall_flag": flag,
         "inflow_intermediate": intermediate, "induced_velocity": induced,
@@ -770,7 +780,7 @@ def step(
     out = _record(RotorOutputs, {
         "thrust": thrust, "side_force": side, "aero_torque": torque,
         "aero_power": torque * rotor_speed, "azimuth": psi0 % (2.0 * np.pi),
-        "induced_velocity_probe": float(induced[0, pr, pc]),
+        "induced_velocity_probe": float(induced_probe),
         "angle_of_attack_probe": float(alpha_probe), "angle_of_attack": alpha, "separation": s,
         "induced_velocity": induced, "blade_force": force, "frame_angle": theta,
         "rotor_mean_wind_speed": mean_wind,

@@ -25,11 +25,11 @@ silently: every field is read by name. One step is
 5. :func:`rotor_loads`: thrust, side force and torque of the real blades;
 6. :func:`induction_update`: momentum balance (P 2) and TUDk filter (P 3-8) per surface element.
 
-:func:`step` calls them in this order in one compiled call. Element helpers take scalars: a
-helper with array arguments that the compiler does not inline costs reference counts and a call
-per element, several times its arithmetic. Arrays are in the layout of :mod:`vawt.rotor`:
-vectors (3, N_r, N_c), per-row constants (N_r,). The records are defined in
-:mod:`vawt.rotor_records`.
+:func:`step` calls them in this order in one compiled call, after :func:`placement`. Element
+helpers take scalars: a helper with array arguments that the compiler does not inline costs
+reference counts and a call per element, several times its arithmetic. Arrays are in the layout
+of :mod:`vawt.rotor`: vectors (3, N_r, N_c), per-row constants (N_r,). The records are defined
+in :mod:`vawt.rotor_records`.
 
 References
 ----------
@@ -65,6 +65,8 @@ from vawt.rotor_records import (  # noqa: F401  (the records are part of this mo
     RotorLoads,
     StallRows,
     StallState,
+    StateArrays,
+    StepInputs,
     StepResult,
     SurfaceCells,
     SurfaceInflow,
@@ -638,24 +640,78 @@ def stall_update(stall, state, flow, dt):
 
 
 @njit(cache=True, error_model="numpy")
-def step(blade, polars, surface, stall, place, inflow, stall_state, settings, lift_factor):
+def placement(azimuth, rotor_speed, columns, blades, magnitude_direction):
+    """Where the N_c blades sit on the surface columns at ``azimuth`` of blade 0 (R 3.4).
+
+    Parameters
+    ----------
+    azimuth : float
+        Azimuth of blade 0 [rad].
+    rotor_speed : float
+        Omega [rad/s].
+    columns, blades : int
+        N_c and N_b.
+    magnitude_direction : bool
+        :attr:`BladePlacement.magnitude_direction`.
+
+    Returns
+    -------
+    BladePlacement
+    """
+    dpsi = 2.0 * np.pi / columns
+    # Blade b sits between columns (b + k0) mod N_c and the next with weights 1 - w and w.
+    frac = (azimuth / dpsi - 0.5) % columns
+    whole = int(frac)
+    return BladePlacement(whole % columns, frac - whole, azimuth, dpsi, rotor_speed,
+                          columns // blades, magnitude_direction)
+
+
+@njit(cache=True, error_model="numpy")
+def step(blade, polars, surface, stall, inputs, incoming, state, lift_factor):
     """One rotor step in one compiled call: the kernels above in their order.
 
-    :func:`inflow_at_end`, :func:`blade_flow`, :func:`stall_update`, :func:`blade_forces`,
-    :func:`rotor_loads`, :func:`induction_update` (the same functions, called from compiled
-    code, so that the Python overhead of six calls and their records is paid once).
+    :func:`placement`, :func:`inflow_at_end`, :func:`blade_flow`, :func:`stall_update`,
+    :func:`blade_forces`, :func:`rotor_loads`, :func:`induction_update` (the same functions,
+    called from compiled code, so that the Python overhead of six calls and their records is
+    paid once).
 
-    ``lift_factor`` (N_r, 1) multiplies the dynamic lift of each row (the blade-end losses of
-    :mod:`vawt.end_losses`; ones without them).
+    Parameters
+    ----------
+    blade : BladeRows
+    polars : PolarTables
+    surface : SurfaceCells
+    stall : StallRows
+    inputs : StepInputs
+    incoming : numpy.ndarray
+        V0 of this step at every surface element, rotor frame [m/s], (3, N_r, N_c) (the
+        downwind columns are overwritten, R 3.2); of size 0: ``inputs.uniform_wind`` along X.
+    state : StateArrays
+        At the start of the step.
+    lift_factor : numpy.ndarray
+        (N_r, 1): multiplies the dynamic lift of each row (the blade-end losses of
+        :mod:`vawt.end_losses`; ones without them).
 
     Returns
     -------
     StepResult
-        The angles of attack, the blade forces (3, N_r, N_c) [N], the rotor loads, and the
-        inflow and the stall state at the end of the step, in one flat record.
+        The angles of attack, the blade forces (3, N_r, N_c) [N], the rotor loads, the probes,
+        and the inflow and the stall state at the end of the step, in one flat record.
     """
+    rows, nc = state.separation.shape
+    v0 = incoming
+    if v0.size == 0:  # uniform wind, relative to the moving surface
+        v0 = np.zeros((3, rows, nc))
+        v0[0] = inputs.uniform_wind
+    place = placement(inputs.azimuth, inputs.rotor_speed, nc, inputs.blades,
+                      inputs.magnitude_direction)
+    settings = InflowFilter(inputs.inflow_radius, inputs.inflow_time_scale, inputs.dt)
+    vi = state.induced_velocity
+    inflow = SurfaceInflow(v0, vi, state.inflow_intermediate, state.quasi_steady_induced_velocity,
+                           vi, state.inflow_time_constant)
+    stall_state = StallState(state.separation, state.stall_flag, state.quasi_steady_separation,
+                             state.stall_time_constant, state.stall_memory)
     inflow = inflow_at_end(surface, inflow, settings)
-    cos_psi, sin_psi = blade_angles(place, inflow.incoming.shape[2])
+    cos_psi, sin_psi = blade_angles(place, nc)
     flow = _blade_flow(blade, polars, place, inflow, cos_psi, sin_psi)
     flow, stall_end = stall_update(stall, stall_state, flow, settings.dt)
     cl = flow.cl  # a fresh array of blade_flow or stall_update: scaled in place
@@ -667,9 +723,13 @@ def step(blade, polars, surface, stall, place, inflow, stall_state, settings, li
     force = _blade_forces(blade, flow, cos_psi, sin_psi)
     loads = rotor_loads(blade, place, flow, force)
     inflow_end = induction_update(surface, place, force, inflow, settings)
+    pr, pc = inputs.probe_row, inputs.probe_column
+    alpha = flow.alpha
+    ahead, behind = (pc - place.k0) % nc, (pc - place.k0 - 1) % nc
+    alpha_probe = (1.0 - place.w) * alpha[pr, ahead] + place.w * alpha[pr, behind]
     return StepResult(
-        flow.alpha, force, loads.thrust, loads.side_force, loads.torque, inflow_end.induced,
-        inflow_end.intermediate, inflow_end.quasi_steady, inflow_end.time_constant,
-        stall_end.separation, stall_end.flag, stall_end.quasi_steady, stall_end.time_constant,
-        stall_end.memory,
+        alpha, force, loads.thrust, loads.side_force, loads.torque, alpha_probe,
+        inflow_end.induced[0, pr, pc], inflow_end.induced, inflow_end.intermediate,
+        inflow_end.quasi_steady, inflow_end.time_constant, stall_end.separation, stall_end.flag,
+        stall_end.quasi_steady, stall_end.time_constant, stall_end.memory,
     )

@@ -268,6 +268,70 @@ class StallState(NamedTuple):
     memory: np.ndarray
 
 
+class StepInputs(NamedTuple):
+    """The scalars of one compiled rotor step (:func:`vawt.rotor_kernels.step`).
+
+    One record built per step in place of :class:`BladePlacement` and :class:`InflowFilter`,
+    which the compiled step builds itself (each record built in Python costs about as much as
+    three arrays handed across the call).
+
+    Attributes
+    ----------
+    azimuth : float
+        Azimuth of blade 0 at the end of the step, in the rotor frame [rad].
+    rotor_speed : float
+        Omega [rad/s].
+    dt : float
+        Step [s].
+    inflow_radius, inflow_time_scale : float
+        :attr:`InflowFilter.radius` [m] and :attr:`InflowFilter.scale` [-].
+    uniform_wind : float
+        V0 along X relative to the swept surface (the wind less the surge velocity) [m/s] where
+        the step is given no incoming velocities (an ``incoming`` array of size 0).
+    blades : int
+        N_b.
+    magnitude_direction : bool
+        :attr:`BladePlacement.magnitude_direction`.
+    probe_row, probe_column : int
+        The probe surface element (:attr:`vawt.rotor.RotorModel.probe`).
+    """
+
+    azimuth: float
+    rotor_speed: float
+    dt: float
+    inflow_radius: float
+    inflow_time_scale: float
+    uniform_wind: float
+    blades: int
+    magnitude_direction: bool
+    probe_row: int
+    probe_column: int
+
+
+class StateArrays(NamedTuple):
+    """The arrays of :class:`vawt.rotor.RotorState` at the start of a compiled step, by their names
+    there (one record instead of :class:`SurfaceInflow` and :class:`StallState`, which the
+    compiled step builds from it).
+
+    Attributes
+    ----------
+    separation, stall_flag, quasi_steady_separation, stall_time_constant, stall_memory
+        The dynamic-stall state (:class:`StallState`).
+    inflow_intermediate, induced_velocity, quasi_steady_induced_velocity, inflow_time_constant
+        The TUDk filter's state (:class:`SurfaceInflow`).
+    """
+
+    separation: np.ndarray
+    stall_flag: np.ndarray
+    quasi_steady_separation: np.ndarray
+    stall_time_constant: np.ndarray
+    stall_memory: np.ndarray
+    inflow_intermediate: np.ndarray
+    induced_velocity: np.ndarray
+    quasi_steady_induced_velocity: np.ndarray
+    inflow_time_constant: np.ndarray
+
+
 class StepResult(NamedTuple):
     """What one compiled rotor step (:func:`vawt.rotor_kernels.step`) returns: the blade forces,
     the rotor loads, the induction update and the stall state at the end of the step.
@@ -285,6 +349,10 @@ class StepResult(NamedTuple):
         Force on every blade element, rotor frame [N], (3, N_r, N_c).
     thrust, side_force, torque : float
         :class:`RotorLoads` of the real blades [N], [N], [N m].
+    angle_of_attack_probe : float
+        Angle of attack interpolated to the probe column, in the probe row [rad].
+    induced_velocity_probe : float
+        X component of V_i at the end of the step at the probe surface element [m/s].
     induced, intermediate, quasi_steady : numpy.ndarray
         The TUDk filter's V_i, v' and V_iq at the end of the step, rotor frame [m/s], each
         (3, N_r, N_c).
@@ -300,6 +368,8 @@ class StepResult(NamedTuple):
     thrust: float
     side_force: float
     torque: float
+    angle_of_attack_probe: float
+    induced_velocity_probe: float
     induced: np.ndarray
     intermediate: np.ndarray
     quasi_steady: np.ndarray
