@@ -34,7 +34,7 @@ def tau1_element(radius, incoming_speed, quasi_steady_speed, scale):
     """tau1 of the TUDk model at one surface element [s] (P 5-6); tau2 = 0.263 tau1 (P 8)."""
     v0 = max(incoming_speed, SMALL_VELOCITY)
     a = min(quasi_steady_speed / v0, 0.5)  # (P 6)
-    return scale * 1.1 / (1.0 - 1.3 * a) * radius / v0  # (P 5)
+    return (scale * 1.1 * radius) / ((1.0 - 1.3 * a) * v0)  # (P 5), one division
 
 
 _tau1 = vectorize([_F8(_F8, _F8, _F8, _F8)], cache=True)(tau1_element.py_func)
@@ -72,6 +72,24 @@ def filter_ratios(tau1, tau2, dt):
     """
     r1, r2 = tau1 / dt, tau2 / dt
     return r1, r2, -1.0 / r1, -1.0 / r2, tau1 / (tau1 - tau2)
+
+
+#: tau1 / (tau1 - tau2) for tau2 = TAU2_RATIO tau1 (P 8), and 1 / TAU2_RATIO.
+_TUDK_GAIN = 1.0 / (1.0 - TAU2_RATIO)
+_INVERSE_TAU2_RATIO = 1.0 / TAU2_RATIO
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def tudk_ratios(tau1, inverse_dt):
+    """:func:`filter_ratios` for tau2 = TAU2_RATIO tau1 (P 8), given 1 / dt [1/s].
+
+    The same quantities with one division instead of five (the rotor's pass over the surface
+    elements is bound by its divisions): r2 = 0.263 r1, -1/r2 = -(1/r1) / 0.263 and the
+    constant g = 1 / (1 - 0.263); they differ from :func:`filter_ratios` by rounding.
+    """
+    r1 = tau1 * inverse_dt
+    x1 = -1.0 / r1
+    return r1, TAU2_RATIO * r1, x1, x1 * _INVERSE_TAU2_RATIO, _TUDK_GAIN
 
 
 @njit(cache=True, error_model="numpy")

@@ -50,8 +50,8 @@ from vawt.dynamic_inflow import (
     SMALL_VELOCITY,
     TAU2_RATIO,
     filter_element,
-    filter_ratios,
     tau1_element,
+    tudk_ratios,
 )
 from vawt.dynamic_stall import oye_finish_element, oye_lag_element
 from vawt.flow_curvature import effective_angle
@@ -85,6 +85,13 @@ def _prediction_weight(tau1, dt):
     """
     x = dt / (TAU2_RATIO * tau1)
     return x / (1.0 + x)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def harmonic_mean(a, b):
+    """2 / (1/a + 1/b) of two positive time constants [s] as 2 a b / (a + b): one division
+    instead of three (the passes that take it are bound by their divisions)."""
+    return 2.0 * a * b / (a + b)
 
 
 @njit(cache=True, error_model="numpy")
@@ -520,6 +527,7 @@ def induction_update(surface, place, force, inflow, settings):
     v0, vi = inflow.incoming, inflow.induced
     v_int, vq_start, tau_start_all = inflow.intermediate, inflow.quasi_steady, inflow.time_constant
     radius, scale, dt = settings.radius, settings.scale, settings.dt
+    inverse_dt = 1.0 / dt  # inf at dt = 0, where the weights are not used
     # In passes over contiguous rows, each small enough for LLVM to vectorize (the element
     # functions are inlined and call no library function): four times as fast as one loop
     # per element.
@@ -545,12 +553,10 @@ def induction_update(surface, place, force, inflow, settings):
             # a first-order error: the harmonic mean of the two ends (the mean rate 1/tau1).
             tau_start = tau_start_all[i, j]
             if tau_start > 0.0:
-                tau1 = 2.0 / (1.0 / tau_start + 1.0 / tau1)
+                tau1 = harmonic_mean(tau_start, tau1)
             # (P 8) filter_weights(tau1, tau2, dt) in two passes: the ratios here, the
             # exponentials below (in one loop with the ratios LLVM leaves this loop scalar)
-            r1[i, j], r2[i, j], e1[i, j], e2[i, j], g[i, j] = filter_ratios(
-                tau1, TAU2_RATIO * tau1, dt
-            )
+            r1[i, j], r2[i, j], e1[i, j], e2[i, j], g[i, j] = tudk_ratios(tau1, inverse_dt)
     if not dt > 0.0:  # no time passes: V_i and v' unchanged
         return SurfaceInflow(v0, vi.copy(), v_int.copy(), vq, vi.copy(), tau_end)
     for i in range(rows):
@@ -622,7 +628,7 @@ def stall_update(stall, state, flow, dt):
             tau = tau_end[i, b]
             tau_start = tau_start_all[i, b]
             if tau_start > 0.0:
-                tau = 2.0 / (1.0 / tau_start + 1.0 / tau)
+                tau = harmonic_mean(tau_start, tau)
             tau_mean[i, b] = tau
             s_lag[i, b], q_new[i, b], q0[i, b] = oye_lag_element(
                 s_start[i, b], alpha[i, b], cl_q[i, b], tau, dt, az, sp, sn, fp, fn,
