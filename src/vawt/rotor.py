@@ -706,8 +706,11 @@ def step(
             model.sections, model.airfoil_tables, model.cells, model.stall_rows, inputs, v0,
             arrays, lift_factor,
         ))
-        (alpha, force, thrust, side, torque, alpha_probe, induced_probe, induced, intermediate,
-         quasi_steady, inflow_tau, s, flag, s_q, tau, memory) = result
+        values, flag, memory, thrust, side, torque, alpha_probe, induced_probe = result
+        # the layers of StepResult.values
+        alpha, force, induced, intermediate = values[0], values[1:4], values[4:7], values[7:10]
+        quasi_steady, inflow_tau, s, s_q, tau = (values[10:13], values[13], values[14],
+                                                 values[15], values[16])
     else:
         if v0 is _NO_INCOMING:
             v0 = _incoming(model, time, wind_speed, surge_position, surge_velocity)[0]

@@ -57,6 +57,7 @@ from vawt.dynamic_stall import oye_finish_element, oye_lag_element
 from vawt.flow_curvature import effective_angle
 from vawt.polars import lookup_element
 from vawt.rotor_records import (  # noqa: F401  (the records are part of this module's interface)
+    STEP_VALUES,
     BladeFlow,
     BladePlacement,
     BladeRows,
@@ -253,18 +254,20 @@ def blade_flow(blade, polars, place, inflow):
     BladeFlow
         With the quasi-steady lift C_Lq in ``cl``.
     """
-    cos_psi, sin_psi = blade_angles(place, inflow.incoming.shape[2])
-    return _blade_flow(blade, polars, place, inflow, cos_psi, sin_psi)
+    rows, nc = inflow.incoming.shape[1], inflow.incoming.shape[2]
+    cos_psi, sin_psi = blade_angles(place, nc)
+    return _blade_flow(blade, polars, place, inflow, cos_psi, sin_psi, np.empty((rows, nc)),
+                       np.empty((rows, nc)))
 
 
 @njit(cache=True, error_model="numpy")
-def _blade_flow(blade, polars, place, inflow, cos_psi, sin_psi):
-    """:func:`blade_flow` given :func:`blade_angles`."""
+def _blade_flow(blade, polars, place, inflow, cos_psi, sin_psi, alpha, tau):
+    """:func:`blade_flow` given :func:`blade_angles`, into ``alpha`` and ``tau`` (N_r, N_c)."""
     v0, vi = inflow.incoming, inflow.induced_end
     rows, nc = v0.shape[1], v0.shape[2]
-    speed, alpha = np.empty((rows, nc)), np.empty((rows, nc))
+    speed = np.empty((rows, nc))
     cl, cd = np.empty((rows, nc)), np.empty((rows, nc))
-    cm, tau = np.empty((rows, nc)), np.empty((rows, nc))
+    cm = np.empty((rows, nc))
     w, k0 = place.w, place.k0
     omega, magdir = place.rotor_speed, place.magnitude_direction
     position, chord_axis, normal_axis = blade.position, blade.chord_axis, blade.normal_axis
@@ -334,15 +337,17 @@ def blade_forces(blade, place, flow):
     flow : BladeFlow
         With the dynamic lift C_L in ``cl``.
     """
-    cos_psi, sin_psi = blade_angles(place, flow.vx.shape[1])
-    return _blade_forces(blade, flow, cos_psi, sin_psi)
+    rows, nc = flow.vx.shape
+    cos_psi, sin_psi = blade_angles(place, nc)
+    force = np.empty((3, rows, nc))
+    _blade_forces(blade, flow, cos_psi, sin_psi, force)
+    return force
 
 
 @njit(cache=True, error_model="numpy")
-def _blade_forces(blade, flow, cos_psi, sin_psi):
-    """:func:`blade_forces` given :func:`blade_angles`."""
+def _blade_forces(blade, flow, cos_psi, sin_psi, force):
+    """:func:`blade_forces` given :func:`blade_angles`, into ``force`` (3, N_r, N_c)."""
     rows, nc = flow.vx.shape
-    force = np.empty((3, rows, nc))
     chord_axis, normal_axis = blade.chord_axis, blade.normal_axis
     force_factor = blade.force_factor
     vx_all, vy_all, speed, cl_all, cd_all = flow.vx, flow.vy, flow.speed, flow.cl, flow.cd
@@ -363,7 +368,6 @@ def _blade_forces(blade, flow, cos_psi, sin_psi):
             force[0, i, b] = cos_b * f0 - sin_b * f1
             force[1, i, b] = sin_b * f0 + cos_b * f1
             force[2, i, b] = f2
-    return force
 
 
 @njit(cache=True, error_model="numpy")
@@ -479,10 +483,18 @@ def quasi_steady_induction(surface, force_surface, inflow):
         Blade force assigned to each surface element, rotor frame [N], (3, N_r, N_c).
     inflow : SurfaceInflow
     """
+    v0 = inflow.incoming
+    vq = np.empty((3, v0.shape[1], v0.shape[2]))
+    _quasi_steady_induction(surface, force_surface, inflow, vq)
+    return vq
+
+
+@njit(cache=True, error_model="numpy")
+def _quasi_steady_induction(surface, force_surface, inflow, vq):
+    """:func:`quasi_steady_induction` into ``vq`` (3, N_r, N_c)."""
     basis, factor, critical = surface.basis, surface.momentum_factor, surface.critical_induction
     v0, vi = inflow.incoming, inflow.induced_end
     rows, nc = v0.shape[1], v0.shape[2]
-    vq = np.empty((3, rows, nc))
     for i in range(rows):
         for j in range(nc):
             vq[0, i, j], vq[1, i, j], vq[2, i, j] = momentum_element(
@@ -497,7 +509,6 @@ def quasi_steady_induction(surface, force_surface, inflow):
                 factor[i],
                 critical,
             )
-    return vq
 
 
 @njit(cache=True, error_model="numpy")
@@ -524,6 +535,16 @@ def induction_update(surface, place, force, inflow, settings):
         ``incoming`` unchanged; the new V_i, v' and V_iq.
     """
     rows, nc = force.shape[1], force.shape[2]
+    vi, v_int = np.empty((3, rows, nc)), np.empty((3, rows, nc))
+    vq, tau_end = np.empty((3, rows, nc)), np.empty((rows, nc))
+    _induction_update(surface, place, force, inflow, settings, vi, v_int, vq, tau_end)
+    return SurfaceInflow(inflow.incoming, vi, v_int, vq, vi, tau_end)
+
+
+@njit(cache=True, error_model="numpy")
+def _induction_update(surface, place, force, inflow, settings, vi_new, v_int_new, vq, tau_end):
+    """:func:`induction_update` into V_i, v', V_iq (3, N_r, N_c) and tau1 (N_r, N_c)."""
+    rows, nc = force.shape[1], force.shape[2]
     v0, vi = inflow.incoming, inflow.induced
     v_int, vq_start, tau_start_all = inflow.intermediate, inflow.quasi_steady, inflow.time_constant
     radius, scale, dt = settings.radius, settings.scale, settings.dt
@@ -538,10 +559,9 @@ def induction_update(surface, place, force, inflow, settings):
         for c in range(3):
             for i in range(rows):
                 force_surface[c, i, j] = (1.0 - w) * force[c, i, ahead] + w * force[c, i, behind]
-    vq = quasi_steady_induction(surface, force_surface, inflow)  # V_iq (P 2)
-    tau_end = np.empty((rows, nc))
-    r1, r2 = np.empty((rows, nc)), np.empty((rows, nc))
-    e1, e2, g = np.empty((rows, nc)), np.empty((rows, nc)), np.empty((rows, nc))
+    _quasi_steady_induction(surface, force_surface, inflow, vq)  # V_iq (P 2)
+    ratios = np.empty((5, rows, nc))  # one block for the filter's weights (one allocation)
+    r1, r2, e1, e2, g = ratios[0], ratios[1], ratios[2], ratios[3], ratios[4]
     for i in range(rows):
         for j in range(nc):
             q0, q1, q2 = vq[0, i, j], vq[1, i, j], vq[2, i, j]
@@ -558,12 +578,13 @@ def induction_update(surface, place, force, inflow, settings):
             # exponentials below (in one loop with the ratios LLVM leaves this loop scalar)
             r1[i, j], r2[i, j], e1[i, j], e2[i, j], g[i, j] = tudk_ratios(tau1, inverse_dt)
     if not dt > 0.0:  # no time passes: V_i and v' unchanged
-        return SurfaceInflow(v0, vi.copy(), v_int.copy(), vq, vi.copy(), tau_end)
+        vi_new[...] = vi
+        v_int_new[...] = v_int
+        return
     for i in range(rows):
         for j in range(nc):
             e1[i, j] = exp_element(e1[i, j])
             e2[i, j] = exp_element(e2[i, j])
-    v_int_new, vi_new = np.empty_like(v_int), np.empty_like(vi)
     for c in range(3):
         for i in range(rows):
             for j in range(nc):
@@ -571,7 +592,6 @@ def induction_update(surface, place, force, inflow, settings):
                     v_int[c, i, j], vi[c, i, j], vq_start[c, i, j], vq[c, i, j], r1[i, j],
                     r2[i, j], e1[i, j], e2[i, j], g[i, j],
                 )
-    return SurfaceInflow(v0, vi_new, v_int_new, vq, vi_new, tau_end)
 
 
 @njit(cache=True, error_model="numpy")
@@ -598,18 +618,32 @@ def stall_update(stall, state, flow, dt):
     tuple
         (BladeFlow with the dynamic coefficients, StallState at the end of the step).
     """
-    rows, nc = flow.alpha.shape
     if stall.model == 0:  # quasi-steady: nothing changes
         return flow, StallState(state.separation, state.flag, state.quasi_steady, flow.tau,
                                 state.memory)
+    rows, nc = flow.alpha.shape
+    s_new, q_new = np.empty((rows, nc)), np.empty((rows, nc))
+    return _stall_update(stall, state, flow, dt, s_new, q_new)
+
+
+@njit(cache=True, error_model="numpy")
+def _stall_update(stall, state, flow, dt, s_new, q_new):
+    """:func:`stall_update` with s and s_q at the end of the step into ``s_new`` and ``q_new``
+    (N_r, N_c), which the returned StallState holds (for ``none`` copies of the state's)."""
+    rows, nc = flow.alpha.shape
+    if stall.model == 0:  # quasi-steady: nothing changes
+        s_new[...] = state.separation
+        q_new[...] = state.quasi_steady
+        return flow, StallState(s_new, state.flag, q_new, flow.tau, state.memory)
     if stall.model == 2:
-        s_new, flag_new, memory, cl, cd, cm = bl_arrays(
+        s_bl, flag_new, memory, cl, cd, cm = bl_arrays(
             stall.values, stall.tables, state.separation, state.flag, state.memory, flow.alpha,
             flow.speed, flow.cl, flow.cd, flow.cm, dt,
         )
         out = BladeFlow(flow.vx, flow.vy, flow.speed, flow.alpha, cl, cd, cm, flow.tau)
-        return out, StallState(s_new, flag_new, state.quasi_steady, flow.tau, memory)
-    s_new, q_new = np.empty((rows, nc)), np.empty((rows, nc))
+        s_new[...] = s_bl
+        q_new[...] = state.quasi_steady
+        return out, StallState(s_new, flag_new, q_new, flow.tau, memory)
     flag_new, cl = np.empty((rows, nc), dtype=np.int8), np.empty((rows, nc))
     # Record fields read outside the element loops (a read inside costs a reference count).
     # oye_element in its two parts: the lag (no branches that block LLVM, exp_element) in a
@@ -621,7 +655,8 @@ def stall_update(stall, state, flow, dt):
     s_start, flag_start, q_start = state.separation, state.flag, state.quasi_steady
     alpha_zero, slope_pos, slope_neg = stall.alpha_zero, stall.slope_pos, stall.slope_neg
     fs_pos, fs_neg = stall.fs_pos, stall.fs_neg
-    tau_mean, s_lag, q0 = np.empty((rows, nc)), np.empty((rows, nc)), np.empty((rows, nc))
+    lags = np.empty((3, rows, nc))  # one block (one allocation)
+    tau_mean, s_lag, q0 = lags[0], lags[1], lags[2]
     for i in range(rows):  # the lag: vectorized
         az, sp, sn, fp, fn = alpha_zero[i], slope_pos[i], slope_neg[i], fs_pos[i], fs_neg[i]
         for b in range(nc):
@@ -718,24 +753,28 @@ def step(blade, polars, surface, stall, inputs, incoming, state, lift_factor):
                              state.stall_time_constant, state.stall_memory)
     inflow = inflow_at_end(surface, inflow, settings)
     cos_psi, sin_psi = blade_angles(place, nc)
-    flow = _blade_flow(blade, polars, place, inflow, cos_psi, sin_psi)
-    flow, stall_end = stall_update(stall, stall_state, flow, settings.dt)
+    # The arrays the state and the outputs keep, in one block (StepResult.values)
+    values = np.empty((STEP_VALUES, rows, nc))
+    flow = _blade_flow(blade, polars, place, inflow, cos_psi, sin_psi, values[0], values[16])
+    flow, stall_end = _stall_update(stall, stall_state, flow, settings.dt, values[14],
+                                    values[15])
     cl = flow.cl  # a fresh array of blade_flow or stall_update: scaled in place
     for i in range(cl.shape[0]):
         f = lift_factor[i, 0]
         if f != 1.0:
             for b in range(cl.shape[1]):
                 cl[i, b] *= f
-    force = _blade_forces(blade, flow, cos_psi, sin_psi)
+    force = values[1:4]
+    _blade_forces(blade, flow, cos_psi, sin_psi, force)
     loads = rotor_loads(blade, place, flow, force)
-    inflow_end = induction_update(surface, place, force, inflow, settings)
+    induced = values[4:7]
+    _induction_update(surface, place, force, inflow, settings, induced, values[7:10],
+                      values[10:13], values[13])
     pr, pc = inputs.probe_row, inputs.probe_column
     alpha = flow.alpha
     ahead, behind = (pc - place.k0) % nc, (pc - place.k0 - 1) % nc
     alpha_probe = (1.0 - place.w) * alpha[pr, ahead] + place.w * alpha[pr, behind]
     return StepResult(
-        alpha, force, loads.thrust, loads.side_force, loads.torque, alpha_probe,
-        inflow_end.induced[0, pr, pc], inflow_end.induced, inflow_end.intermediate,
-        inflow_end.quasi_steady, inflow_end.time_constant, stall_end.separation, stall_end.flag,
-        stall_end.quasi_steady, stall_end.time_constant, stall_end.memory,
+        values, stall_end.flag, stall_end.memory, loads.thrust, loads.side_force, loads.torque,
+        alpha_probe, induced[0, pr, pc],
     )

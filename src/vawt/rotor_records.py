@@ -332,50 +332,42 @@ class StateArrays(NamedTuple):
     inflow_time_constant: np.ndarray
 
 
+#: Number of (N_r, N_c) layers of :attr:`StepResult.values`.
+STEP_VALUES = 17
+
+
 class StepResult(NamedTuple):
     """What one compiled rotor step (:func:`vawt.rotor_kernels.step`) returns: the blade forces,
     the rotor loads, the induction update and the stall state at the end of the step.
 
-    One flat record of only the arrays the state and the outputs keep: each array handed back
-    to Python costs about a quarter of a microsecond, and each record about as much as three
-    arrays (numba builds it by calling its class in Python), so the loads, the inflow state
-    and the stall state are fields of this record rather than records of their own.
+    The float arrays the state and the outputs keep are layers of one array, ``values``: each
+    array handed back to Python costs about half a microsecond (numba builds an array object
+    for it), a view taken in Python about a quarter, and the record itself about as much as
+    three arrays (numba builds it by calling its class in Python).
 
     Attributes
     ----------
-    angle_of_attack : numpy.ndarray
-        Per blade element [rad], (N_r, N_c).
-    blade_force : numpy.ndarray
-        Force on every blade element, rotor frame [N], (3, N_r, N_c).
+    values : numpy.ndarray
+        (:data:`STEP_VALUES`, N_r, N_c): layer 0 the angle of attack per blade element [rad];
+        1-3 the force on every blade element, rotor frame [N]; 4-6, 7-9 and 10-12 the TUDk
+        filter's V_i, v' and V_iq at the end of the step, rotor frame [m/s]; 13 its tau1 [s];
+        14 and 15 the separation s and s_q [-]; 16 the stall time constant 3.7 c / |V| of this
+        step [s].
+    flag, memory : numpy.ndarray
+        The rest of the :class:`StallState` at the end of the step.
     thrust, side_force, torque : float
         :class:`RotorLoads` of the real blades [N], [N], [N m].
     angle_of_attack_probe : float
         Angle of attack interpolated to the probe column, in the probe row [rad].
     induced_velocity_probe : float
         X component of V_i at the end of the step at the probe surface element [m/s].
-    induced, intermediate, quasi_steady : numpy.ndarray
-        The TUDk filter's V_i, v' and V_iq at the end of the step, rotor frame [m/s], each
-        (3, N_r, N_c).
-    inflow_time_constant : numpy.ndarray
-        tau1 at the end of the step [s], (N_r, N_c).
-    separation, flag, quasi_steady_separation, stall_time_constant, memory : numpy.ndarray
-        The :class:`StallState` at the end of the step, with the stall time constant
-        3.7 c / |V| of this step.
     """
 
-    angle_of_attack: np.ndarray
-    blade_force: np.ndarray
+    values: np.ndarray
+    flag: np.ndarray
+    memory: np.ndarray
     thrust: float
     side_force: float
     torque: float
     angle_of_attack_probe: float
     induced_velocity_probe: float
-    induced: np.ndarray
-    intermediate: np.ndarray
-    quasi_steady: np.ndarray
-    inflow_time_constant: np.ndarray
-    separation: np.ndarray
-    flag: np.ndarray
-    quasi_steady_separation: np.ndarray
-    stall_time_constant: np.ndarray
-    memory: np.ndarray
