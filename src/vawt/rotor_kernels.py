@@ -84,8 +84,7 @@ def _prediction_weight(tau1, dt):
     x = dt / tau2, stays in [0, 1) for any dt and differs from the exact 1 - exp(-x) by
     O(x^2), the order of the prediction itself.
     """
-    x = dt / (TAU2_RATIO * tau1)
-    return x / (1.0 + x)
+    return dt / (TAU2_RATIO * tau1 + dt)  # x / (1 + x) with one division
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -139,6 +138,24 @@ def inflow_at_end(surface, inflow, settings):
     for n in range(partner.size):
         downwind[partner[n]] = True
         mirror[partner[n]] = upwind[n]
+    if np.all(tau > 0.0):
+        # Every tau1 known (all steps but the first): the prediction does not depend on V0, so
+        # it runs over all elements in one pass without branches, which LLVM vectorizes, and
+        # then the downwind columns take V_m.
+        for c in range(3):
+            for i in range(rows):
+                for j in range(nc):
+                    k = _prediction_weight(tau[i, j], dt)
+                    predicted[c, i, j] = vi[c, i, j] + k * (v_int[c, i, j] - vi[c, i, j])
+        for c in range(3):
+            for i in range(rows):
+                for n in range(partner.size):
+                    j, up = partner[n], upwind[n]
+                    v0[c, i, j] = v0[c, i, up] + 2.0 * predicted[c, i, up]  # (R 3.2)
+        return SurfaceInflow(
+            v0, inflow.induced, inflow.intermediate, inflow.quasi_steady, predicted,
+            inflow.time_constant,
+        )
     # (Element helpers take scalars: a helper with array arguments that the compiler does not
     # inline costs reference counts and a call per element, several times the arithmetic.)
     for order in range(2):  # first the columns that sample the wind, then their partners
