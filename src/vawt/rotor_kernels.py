@@ -102,7 +102,7 @@ def _start_tau1(v0, vq, i, j, radius, scale):
     return tau1_element(radius, v0_speed, vq_speed, scale)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def inflow_at_end(surface, inflow, settings):
     """V_i predicted for the end of the step, and V0 of the downwind columns from it (R 3.2).
 
@@ -222,7 +222,7 @@ def _interpolate_sized(a0, a1, a2, b0, b1, b2, size_a, size_b, w, magnitude_dire
     return d0, d1, d2
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def blade_angles(place, nc):
     """cos and sin of the azimuth psi0 + b dpsi of every blade b < ``nc`` (N_c), each (N_c,).
 
@@ -277,7 +277,7 @@ def blade_flow(blade, polars, place, inflow):
                        np.empty((rows, nc)))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _blade_flow(blade, polars, place, inflow, cos_psi, sin_psi, alpha, tau):
     """:func:`blade_flow` given :func:`blade_angles`, into ``alpha`` and ``tau`` (N_r, N_c)."""
     v0, vi = inflow.incoming, inflow.induced_end
@@ -361,7 +361,7 @@ def blade_forces(blade, place, flow):
     return force
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _blade_forces(blade, flow, cos_psi, sin_psi, force):
     """:func:`blade_forces` given :func:`blade_angles`, into ``force`` (3, N_r, N_c)."""
     rows, nc = flow.vx.shape
@@ -387,7 +387,7 @@ def _blade_forces(blade, flow, cos_psi, sin_psi, force):
             force[2, i, b] = f2
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def rotor_loads(blade, place, flow, force):
     """Thrust, side force and torque of the real blades (blades 0, N_c / N_b, ...).
 
@@ -506,7 +506,7 @@ def quasi_steady_induction(surface, force_surface, inflow):
     return vq
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _quasi_steady_induction(surface, force_surface, inflow, vq):
     """:func:`quasi_steady_induction` into ``vq`` (3, N_r, N_c)."""
     basis, factor, critical = surface.basis, surface.momentum_factor, surface.critical_induction
@@ -558,7 +558,7 @@ def induction_update(surface, place, force, inflow, settings):
     return SurfaceInflow(inflow.incoming, vi, v_int, vq, vi, tau_end)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _induction_update(surface, place, force, inflow, settings, vi_new, v_int_new, vq, tau_end):
     """:func:`induction_update` into V_i, v', V_iq (3, N_r, N_c) and tau1 (N_r, N_c)."""
     rows, nc = force.shape[1], force.shape[2]
@@ -643,7 +643,7 @@ def stall_update(stall, state, flow, dt):
     return _stall_update(stall, state, flow, dt, s_new, q_new)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _stall_update(stall, state, flow, dt, s_new, q_new):
     """:func:`stall_update` with s and s_q at the end of the step into ``s_new`` and ``q_new``
     (N_r, N_c), which the returned StallState holds (for ``none`` copies of the state's)."""
@@ -697,7 +697,7 @@ def _stall_update(stall, state, flow, dt, s_new, q_new):
     return out, StallState(s_new, flag_new, q_new, flow.tau, state.memory)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def placement(azimuth, rotor_speed, columns, blades, magnitude_direction):
     """Where the N_c blades sit on the surface columns at ``azimuth`` of blade 0 (R 3.4).
 
