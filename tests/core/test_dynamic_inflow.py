@@ -82,3 +82,25 @@ def test_steady_input_converges_to_input():
     for _ in range(200):
         v_int, v = update(v_int, v, 1.5, 1.5, np.array(1.0), np.array(0.263), 0.5)
     assert float(v) == pytest.approx(1.5, rel=1e-12)  # gain 1 at zero frequency (H(0) = 1)
+
+
+def test_tudk_ratios_are_the_filter_ratios_for_tau2_of_tudk():
+    # tudk_ratios is filter_ratios with tau2 = 0.263 tau1, rearranged to save divisions: the
+    # same five quantities up to rounding. Each differs by a few operations of relative error
+    # 1.1e-16 (2^-53) each, so 1e-14 relative bounds them with margin.
+    from vawt.dynamic_inflow import filter_ratios, tudk_ratios
+
+    for tau1 in (1e-3, 0.05, 0.37, 2.4, 9.3, 187.0, 3.1e4):
+        for dt in (1e-4, 0.01, 0.05, 1.0):
+            rearranged = tudk_ratios(tau1, 1.0 / dt)
+            direct = filter_ratios(tau1, TAU2_RATIO * tau1, dt)
+            np.testing.assert_allclose(rearranged, direct, rtol=1e-14, atol=0.0)
+
+
+def test_harmonic_mean_of_the_kernels():
+    # 2 a b / (a + b) is 2 / (1/a + 1/b) rearranged: equal up to rounding (a few operations of
+    # relative error 2^-53 each: 1e-15 relative bounds them).
+    from vawt.rotor_kernels import harmonic_mean
+
+    for a, b in ((0.3, 0.3), (0.01, 5.0), (2.7, 2.9), (1e-3, 1e3)):
+        assert harmonic_mean(a, b) == pytest.approx(2.0 / (1.0 / a + 1.0 / b), rel=1e-15)
