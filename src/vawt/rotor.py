@@ -277,10 +277,10 @@ def _compiled_step(model, state, v0, args):
     numba's dispatch.
 
     numba's dispatcher types every named-record argument in Python at each call (about 1 us
-    each, nine records: 10 % of the step at 20 x 36, more for a small rotor). The record types
+    each, six records: a tenth of the step at 20 x 36, more for a small rotor). The record types
     of one model do not change from step to step: the model's own records are fixed, the
-    scalars are converted to Python floats and ints by :func:`step` and :func:`placement`, and
-    the state's arrays are checked here (:func:`_state_is_plain`). So the first step of a model
+    scalars of ``StepInputs`` are converted to Python floats and ints by :func:`step`, and the
+    state's arrays and V0 are checked here (:func:`_state_is_plain`). So the first step of a model
     goes through the dispatcher, which checks the record types with their field names and
     compiles or loads the kernel, and later steps call the compiled function it chose directly
     (``Dispatcher.overloads``, ``CompileResult.entry_point``); a state of other array types
