@@ -25,11 +25,11 @@ silently: every field is read by name. One step is
 5. :func:`rotor_loads`: thrust, side force and torque of the real blades;
 6. :func:`induction_update`: momentum balance (P 2) and TUDk filter (P 3-8) per surface element.
 
-:func:`step` calls them in this order in one compiled call. Element helpers take scalars: a
-helper with array arguments that the compiler does not inline costs reference counts and a call
-per element, several times its arithmetic. Arrays are in the layout of :mod:`vawt.rotor`:
-vectors (3, N_r, N_c), per-row constants (N_r,). The records are defined in
-:mod:`vawt.rotor_records`.
+:func:`step` calls them in this order in one compiled call, after :func:`placement`. Element
+helpers take scalars: a helper with array arguments that the compiler does not inline costs
+reference counts and a call per element, several times its arithmetic. Arrays are in the layout
+of :mod:`vawt.rotor`: vectors (3, N_r, N_c), per-row constants (N_r,). The records are defined
+in :mod:`vawt.rotor_records`.
 
 References
 ----------
@@ -50,13 +50,14 @@ from vawt.dynamic_inflow import (
     SMALL_VELOCITY,
     TAU2_RATIO,
     filter_element,
-    filter_ratios,
     tau1_element,
+    tudk_ratios,
 )
 from vawt.dynamic_stall import oye_finish_element, oye_lag_element
 from vawt.flow_curvature import effective_angle
 from vawt.polars import lookup_element
 from vawt.rotor_records import (  # noqa: F401  (the records are part of this module's interface)
+    STEP_VALUES,
     BladeFlow,
     BladePlacement,
     BladeRows,
@@ -65,6 +66,8 @@ from vawt.rotor_records import (  # noqa: F401  (the records are part of this mo
     RotorLoads,
     StallRows,
     StallState,
+    StateArrays,
+    StepInputs,
     StepResult,
     SurfaceCells,
     SurfaceInflow,
@@ -81,8 +84,14 @@ def _prediction_weight(tau1, dt):
     x = dt / tau2, stays in [0, 1) for any dt and differs from the exact 1 - exp(-x) by
     O(x^2), the order of the prediction itself.
     """
-    x = dt / (TAU2_RATIO * tau1)
-    return x / (1.0 + x)
+    return dt / (TAU2_RATIO * tau1 + dt)  # x / (1 + x) with one division
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def harmonic_mean(a, b):
+    """2 / (1/a + 1/b) of two positive time constants [s] as 2 a b / (a + b): one division
+    instead of three (the passes that take it are bound by their divisions)."""
+    return 2.0 * a * b / (a + b)
 
 
 @njit(cache=True, error_model="numpy")
@@ -93,7 +102,7 @@ def _start_tau1(v0, vq, i, j, radius, scale):
     return tau1_element(radius, v0_speed, vq_speed, scale)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def inflow_at_end(surface, inflow, settings):
     """V_i predicted for the end of the step, and V0 of the downwind columns from it (R 3.2).
 
@@ -129,6 +138,24 @@ def inflow_at_end(surface, inflow, settings):
     for n in range(partner.size):
         downwind[partner[n]] = True
         mirror[partner[n]] = upwind[n]
+    if np.all(tau > 0.0):
+        # Every tau1 known (all steps but the first): the prediction does not depend on V0, so
+        # it runs over all elements in one pass without branches, which LLVM vectorizes, and
+        # then the downwind columns take V_m.
+        for c in range(3):
+            for i in range(rows):
+                for j in range(nc):
+                    k = _prediction_weight(tau[i, j], dt)
+                    predicted[c, i, j] = vi[c, i, j] + k * (v_int[c, i, j] - vi[c, i, j])
+        for c in range(3):
+            for i in range(rows):
+                for n in range(partner.size):
+                    j, up = partner[n], upwind[n]
+                    v0[c, i, j] = v0[c, i, up] + 2.0 * predicted[c, i, up]  # (R 3.2)
+        return SurfaceInflow(
+            v0, inflow.induced, inflow.intermediate, inflow.quasi_steady, predicted,
+            inflow.time_constant,
+        )
     # (Element helpers take scalars: a helper with array arguments that the compiler does not
     # inline costs reference counts and a call per element, several times the arithmetic.)
     for order in range(2):  # first the columns that sample the wind, then their partners
@@ -195,6 +222,35 @@ def _interpolate_sized(a0, a1, a2, b0, b1, b2, size_a, size_b, w, magnitude_dire
     return d0, d1, d2
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def blade_angles(place, nc):
+    """cos and sin of the azimuth psi0 + b dpsi of every blade b < ``nc`` (N_c), each (N_c,).
+
+    :func:`step` computes them once for :func:`blade_flow` and :func:`blade_forces` (each
+    pair is two calls of the C library: about 1.4 us per kernel at 36 columns).
+    """
+    cos_psi, sin_psi = np.empty(nc), np.empty(nc)
+    for b in range(nc):
+        psi = place.psi0 + b * place.dpsi
+        cos_psi[b], sin_psi[b] = math.cos(psi), math.sin(psi)
+    return cos_psi, sin_psi
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _column_pair(v0, vi, i, j, h, w, magdir):
+    """V0 + V_i between surface columns j (weight 1 - w) and h (weight w) of row i (R 3.4),
+    V0 and V_i interpolated each on its own (:func:`interpolate_vector`)."""
+    a0, a1, a2 = v0[0, i, j], v0[1, i, j], v0[2, i, j]
+    b0, b1, b2 = v0[0, i, h], v0[1, i, h], v0[2, i, h]
+    p0, p1, p2 = _interpolate_sized(a0, a1, a2, b0, b1, b2, _size(a0, a1, a2),
+                                    _size(b0, b1, b2), w, magdir)
+    a0, a1, a2 = vi[0, i, j], vi[1, i, j], vi[2, i, j]
+    b0, b1, b2 = vi[0, i, h], vi[1, i, h], vi[2, i, h]
+    q0, q1, q2 = _interpolate_sized(a0, a1, a2, b0, b1, b2, _size(a0, a1, a2),
+                                    _size(b0, b1, b2), w, magdir)
+    return p0 + q0, p1 + q1, p2 + q2
+
+
 @njit(cache=True, error_model="numpy")
 def blade_flow(blade, polars, place, inflow):
     """Relative flow and quasi-steady coefficients at every blade element (PHYSICS 2-4).
@@ -215,65 +271,62 @@ def blade_flow(blade, polars, place, inflow):
     BladeFlow
         With the quasi-steady lift C_Lq in ``cl``.
     """
+    rows, nc = inflow.incoming.shape[1], inflow.incoming.shape[2]
+    cos_psi, sin_psi = blade_angles(place, nc)
+    return _blade_flow(blade, polars, place, inflow, cos_psi, sin_psi, np.empty((rows, nc)),
+                       np.empty((rows, nc)))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _blade_flow(blade, polars, place, inflow, cos_psi, sin_psi, alpha, tau):
+    """:func:`blade_flow` given :func:`blade_angles`, into ``alpha`` and ``tau`` (N_r, N_c)."""
     v0, vi = inflow.incoming, inflow.induced_end
     rows, nc = v0.shape[1], v0.shape[2]
-    vx, vy = np.empty((rows, nc)), np.empty((rows, nc))
-    speed, alpha = np.empty((rows, nc)), np.empty((rows, nc))
+    speed = np.empty((rows, nc))
     cl, cd = np.empty((rows, nc)), np.empty((rows, nc))
-    cm, tau = np.empty((rows, nc)), np.empty((rows, nc))
-    w, k0, psi0, dpsi = place.w, place.k0, place.psi0, place.dpsi
+    cm = np.empty((rows, nc))
+    w, k0 = place.w, place.k0
     omega, magdir = place.rotor_speed, place.magnitude_direction
     position, chord_axis, normal_axis = blade.position, blade.chord_axis, blade.normal_axis
     re_factor, tau_factor = blade.reynolds_factor, blade.tau_factor
     row_polar, sizes = polars.row_polar, polars.sizes
-    # Passes over rows of blades: the interpolation and the projection on the airfoil axes, then
-    # |V|, the time constant and the angle (no calls, atan2_element is arithmetic only: LLVM
-    # vectorizes them), then the polar look-up (a table index per element). Record fields are
-    # read outside the element loops (each read inside one would cost a reference count).
-    cos_psi, sin_psi = np.empty(nc), np.empty(nc)
-    for b in range(nc):
-        cos_psi[b], sin_psi[b] = math.cos(psi0 + b * dpsi), math.sin(psi0 + b * dpsi)
-    # Blade b lies between columns lo = (b + k0) mod N_c and hi = (lo + 1) mod N_c: three runs
-    # of blades in which lo - b and hi - b are constant (first, b + 1 <= N_c - 1 - k0; the one
-    # blade whose hi wraps to 0; then the blades whose lo has wrapped), so that the loads are
-    # contiguous and the loop vectorizes.
-    last = nc - k0 - 1
-    # |V0| and |V_i| of every surface element for the magnitude-direction interpolation
-    size_v0, size_vi = np.zeros((rows, nc)), np.zeros((rows, nc))
-    if magdir:
-        for i in range(rows):
-            for j in range(nc):
-                size_v0[i, j] = _size(v0[0, i, j], v0[1, i, j], v0[2, i, j])
-                size_vi[i, j] = _size(vi[0, i, j], vi[1, i, j], vi[2, i, j])
-    runs = ((0, last, k0, k0 + 1), (last, last + 1, k0, k0 + 1 - nc),
-            (last + 1, nc, k0 - nc, k0 + 1 - nc))
+    # Passes over rows, each over contiguous elements with no calls, so that LLVM vectorizes
+    # them: V0 + V_i between every column j and the next (R 3.4), which all blades share (blade
+    # b lies between columns (b + k0) mod N_c and the next); the projection of each blade's
+    # on its airfoil axes, in two runs of blades in which the column is b + k0 and b + k0 - N_c;
+    # |V|, the time constant and the angle (atan2_element is arithmetic only); then the polar
+    # look-up (a table index per element). Record fields are read outside the element loops
+    # (each read inside one would cost a reference count). The interpolation per column and
+    # its |V0| and |V_i| computed where they are used took half the time of the
+    # interpolation per blade with the magnitudes from a pass of their own.
+    between = np.empty((3, rows, nc))
+    for i in range(rows):
+        for j in range(nc):
+            h = j + 1 if j + 1 < nc else 0
+            between[0, i, j], between[1, i, j], between[2, i, j] = _column_pair(
+                v0, vi, i, j, h, w, magdir
+            )
+    vxy = np.empty((2, rows, nc))
+    vx, vy = vxy[0], vxy[1]
     for i in range(rows):
         c0, c1, c2 = chord_axis[0, i], chord_axis[1, i], chord_axis[2, i]
         n0, n1, n2 = normal_axis[0, i], normal_axis[1, i], normal_axis[2, i]
         own_x, own_y = omega * position[1, i], omega * position[0, i]
-        for run in runs:
-            b_start, b_end, to_lo, to_hi = run
+        for run in range(2):
+            b_start, b_end = (0, nc - k0) if run == 0 else (nc - k0, nc)
+            shift = k0 if run == 0 else k0 - nc
             for b in range(b_start, b_end):
-                lo, hi = b + to_lo, b + to_hi
+                j = b + shift
                 cos_b, sin_b = cos_psi[b], sin_psi[b]
-                # V0 and V_i interpolated each on its own (R 3.4)
-                p0, p1, p2 = _interpolate_sized(
-                    v0[0, i, lo], v0[1, i, lo], v0[2, i, lo], v0[0, i, hi], v0[1, i, hi],
-                    v0[2, i, hi], size_v0[i, lo], size_v0[i, hi], w, magdir,
-                )
-                q0, q1, q2 = _interpolate_sized(
-                    vi[0, i, lo], vi[1, i, lo], vi[2, i, lo], vi[0, i, hi], vi[1, i, hi],
-                    vi[2, i, hi], size_vi[i, lo], size_vi[i, hi], w, magdir,
-                )
-                u0, u1, u2 = p0 + q0, p1 + q1, p2 + q2
+                u0, u1, u2 = between[0, i, j], between[1, i, j], between[2, i, j]
                 wx = cos_b * u0 + sin_b * u1 + own_x  # blade frame,
                 wy = cos_b * u1 - sin_b * u0 - own_y  # minus its motion
-                vx[i, b] = wx * c0 + wy * c1 + u2 * c2
-                vy[i, b] = wx * n0 + wy * n1 + u2 * n2
+                vxy[0, i, b] = wx * c0 + wy * c1 + u2 * c2
+                vxy[1, i, b] = wx * n0 + wy * n1 + u2 * n2
     for i in range(rows):
         row_tau, curvature = tau_factor[i], blade.curvature_length[i]
         for b in range(nc):
-            x, y = vx[i, b], vy[i, b]
+            x, y = vxy[0, i, b], vxy[1, i, b]
             v = math.sqrt(x * x + y * y)
             speed[i, b] = v
             tau[i, b] = row_tau / max(v, SMALL_VELOCITY)
@@ -302,14 +355,19 @@ def blade_forces(blade, place, flow):
         With the dynamic lift C_L in ``cl``.
     """
     rows, nc = flow.vx.shape
+    cos_psi, sin_psi = blade_angles(place, nc)
     force = np.empty((3, rows, nc))
+    _blade_forces(blade, flow, cos_psi, sin_psi, force)
+    return force
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _blade_forces(blade, flow, cos_psi, sin_psi, force):
+    """:func:`blade_forces` given :func:`blade_angles`, into ``force`` (3, N_r, N_c)."""
+    rows, nc = flow.vx.shape
     chord_axis, normal_axis = blade.chord_axis, blade.normal_axis
     force_factor = blade.force_factor
     vx_all, vy_all, speed, cl_all, cd_all = flow.vx, flow.vy, flow.speed, flow.cl, flow.cd
-    cos_psi, sin_psi = np.empty(nc), np.empty(nc)
-    for b in range(nc):
-        psi = place.psi0 + b * place.dpsi
-        cos_psi[b], sin_psi[b] = math.cos(psi), math.sin(psi)
     for i in range(rows):  # rows outside, blades inside: contiguous, vectorized
         x0, x1, x2 = chord_axis[0, i], chord_axis[1, i], chord_axis[2, i]
         y0, y1, y2 = normal_axis[0, i], normal_axis[1, i], normal_axis[2, i]
@@ -327,10 +385,9 @@ def blade_forces(blade, place, flow):
             force[0, i, b] = cos_b * f0 - sin_b * f1
             force[1, i, b] = sin_b * f0 + cos_b * f1
             force[2, i, b] = f2
-    return force
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def rotor_loads(blade, place, flow, force):
     """Thrust, side force and torque of the real blades (blades 0, N_c / N_b, ...).
 
@@ -443,10 +500,18 @@ def quasi_steady_induction(surface, force_surface, inflow):
         Blade force assigned to each surface element, rotor frame [N], (3, N_r, N_c).
     inflow : SurfaceInflow
     """
+    v0 = inflow.incoming
+    vq = np.empty((3, v0.shape[1], v0.shape[2]))
+    _quasi_steady_induction(surface, force_surface, inflow, vq)
+    return vq
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _quasi_steady_induction(surface, force_surface, inflow, vq):
+    """:func:`quasi_steady_induction` into ``vq`` (3, N_r, N_c)."""
     basis, factor, critical = surface.basis, surface.momentum_factor, surface.critical_induction
     v0, vi = inflow.incoming, inflow.induced_end
     rows, nc = v0.shape[1], v0.shape[2]
-    vq = np.empty((3, rows, nc))
     for i in range(rows):
         for j in range(nc):
             vq[0, i, j], vq[1, i, j], vq[2, i, j] = momentum_element(
@@ -461,7 +526,6 @@ def quasi_steady_induction(surface, force_surface, inflow):
                 factor[i],
                 critical,
             )
-    return vq
 
 
 @njit(cache=True, error_model="numpy")
@@ -488,9 +552,20 @@ def induction_update(surface, place, force, inflow, settings):
         ``incoming`` unchanged; the new V_i, v' and V_iq.
     """
     rows, nc = force.shape[1], force.shape[2]
+    vi, v_int = np.empty((3, rows, nc)), np.empty((3, rows, nc))
+    vq, tau_end = np.empty((3, rows, nc)), np.empty((rows, nc))
+    _induction_update(surface, place, force, inflow, settings, vi, v_int, vq, tau_end)
+    return SurfaceInflow(inflow.incoming, vi, v_int, vq, vi, tau_end)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _induction_update(surface, place, force, inflow, settings, vi_new, v_int_new, vq, tau_end):
+    """:func:`induction_update` into V_i, v', V_iq (3, N_r, N_c) and tau1 (N_r, N_c)."""
+    rows, nc = force.shape[1], force.shape[2]
     v0, vi = inflow.incoming, inflow.induced
     v_int, vq_start, tau_start_all = inflow.intermediate, inflow.quasi_steady, inflow.time_constant
     radius, scale, dt = settings.radius, settings.scale, settings.dt
+    inverse_dt = 1.0 / dt  # inf at dt = 0, where the weights are not used
     # In passes over contiguous rows, each small enough for LLVM to vectorize (the element
     # functions are inlined and call no library function): four times as fast as one loop
     # per element.
@@ -501,10 +576,9 @@ def induction_update(surface, place, force, inflow, settings):
         for c in range(3):
             for i in range(rows):
                 force_surface[c, i, j] = (1.0 - w) * force[c, i, ahead] + w * force[c, i, behind]
-    vq = quasi_steady_induction(surface, force_surface, inflow)  # V_iq (P 2)
-    tau_end = np.empty((rows, nc))
-    r1, r2 = np.empty((rows, nc)), np.empty((rows, nc))
-    e1, e2, g = np.empty((rows, nc)), np.empty((rows, nc)), np.empty((rows, nc))
+    _quasi_steady_induction(surface, force_surface, inflow, vq)  # V_iq (P 2)
+    ratios = np.empty((5, rows, nc))  # one block for the filter's weights (one allocation)
+    r1, r2, e1, e2, g = ratios[0], ratios[1], ratios[2], ratios[3], ratios[4]
     for i in range(rows):
         for j in range(nc):
             q0, q1, q2 = vq[0, i, j], vq[1, i, j], vq[2, i, j]
@@ -516,19 +590,18 @@ def induction_update(surface, place, force, inflow, settings):
             # a first-order error: the harmonic mean of the two ends (the mean rate 1/tau1).
             tau_start = tau_start_all[i, j]
             if tau_start > 0.0:
-                tau1 = 2.0 / (1.0 / tau_start + 1.0 / tau1)
+                tau1 = harmonic_mean(tau_start, tau1)
             # (P 8) filter_weights(tau1, tau2, dt) in two passes: the ratios here, the
             # exponentials below (in one loop with the ratios LLVM leaves this loop scalar)
-            r1[i, j], r2[i, j], e1[i, j], e2[i, j], g[i, j] = filter_ratios(
-                tau1, TAU2_RATIO * tau1, dt
-            )
+            r1[i, j], r2[i, j], e1[i, j], e2[i, j], g[i, j] = tudk_ratios(tau1, inverse_dt)
     if not dt > 0.0:  # no time passes: V_i and v' unchanged
-        return SurfaceInflow(v0, vi.copy(), v_int.copy(), vq, vi.copy(), tau_end)
+        vi_new[...] = vi
+        v_int_new[...] = v_int
+        return
     for i in range(rows):
         for j in range(nc):
             e1[i, j] = exp_element(e1[i, j])
             e2[i, j] = exp_element(e2[i, j])
-    v_int_new, vi_new = np.empty_like(v_int), np.empty_like(vi)
     for c in range(3):
         for i in range(rows):
             for j in range(nc):
@@ -536,7 +609,6 @@ def induction_update(surface, place, force, inflow, settings):
                     v_int[c, i, j], vi[c, i, j], vq_start[c, i, j], vq[c, i, j], r1[i, j],
                     r2[i, j], e1[i, j], e2[i, j], g[i, j],
                 )
-    return SurfaceInflow(v0, vi_new, v_int_new, vq, vi_new, tau_end)
 
 
 @njit(cache=True, error_model="numpy")
@@ -563,18 +635,32 @@ def stall_update(stall, state, flow, dt):
     tuple
         (BladeFlow with the dynamic coefficients, StallState at the end of the step).
     """
-    rows, nc = flow.alpha.shape
     if stall.model == 0:  # quasi-steady: nothing changes
         return flow, StallState(state.separation, state.flag, state.quasi_steady, flow.tau,
                                 state.memory)
+    rows, nc = flow.alpha.shape
+    s_new, q_new = np.empty((rows, nc)), np.empty((rows, nc))
+    return _stall_update(stall, state, flow, dt, s_new, q_new)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _stall_update(stall, state, flow, dt, s_new, q_new):
+    """:func:`stall_update` with s and s_q at the end of the step into ``s_new`` and ``q_new``
+    (N_r, N_c), which the returned StallState holds (for ``none`` copies of the state's)."""
+    rows, nc = flow.alpha.shape
+    if stall.model == 0:  # quasi-steady: nothing changes
+        s_new[...] = state.separation
+        q_new[...] = state.quasi_steady
+        return flow, StallState(s_new, state.flag, q_new, flow.tau, state.memory)
     if stall.model == 2:
-        s_new, flag_new, memory, cl, cd, cm = bl_arrays(
+        s_bl, flag_new, memory, cl, cd, cm = bl_arrays(
             stall.values, stall.tables, state.separation, state.flag, state.memory, flow.alpha,
             flow.speed, flow.cl, flow.cd, flow.cm, dt,
         )
         out = BladeFlow(flow.vx, flow.vy, flow.speed, flow.alpha, cl, cd, cm, flow.tau)
-        return out, StallState(s_new, flag_new, state.quasi_steady, flow.tau, memory)
-    s_new, q_new = np.empty((rows, nc)), np.empty((rows, nc))
+        s_new[...] = s_bl
+        q_new[...] = state.quasi_steady
+        return out, StallState(s_new, flag_new, q_new, flow.tau, memory)
     flag_new, cl = np.empty((rows, nc), dtype=np.int8), np.empty((rows, nc))
     # Record fields read outside the element loops (a read inside costs a reference count).
     # oye_element in its two parts: the lag (no branches that block LLVM, exp_element) in a
@@ -586,14 +672,15 @@ def stall_update(stall, state, flow, dt):
     s_start, flag_start, q_start = state.separation, state.flag, state.quasi_steady
     alpha_zero, slope_pos, slope_neg = stall.alpha_zero, stall.slope_pos, stall.slope_neg
     fs_pos, fs_neg = stall.fs_pos, stall.fs_neg
-    tau_mean, s_lag, q0 = np.empty((rows, nc)), np.empty((rows, nc)), np.empty((rows, nc))
+    lags = np.empty((3, rows, nc))  # one block (one allocation)
+    tau_mean, s_lag, q0 = lags[0], lags[1], lags[2]
     for i in range(rows):  # the lag: vectorized
         az, sp, sn, fp, fn = alpha_zero[i], slope_pos[i], slope_neg[i], fs_pos[i], fs_neg[i]
         for b in range(nc):
             tau = tau_end[i, b]
             tau_start = tau_start_all[i, b]
             if tau_start > 0.0:
-                tau = 2.0 / (1.0 / tau_start + 1.0 / tau)
+                tau = harmonic_mean(tau_start, tau)
             tau_mean[i, b] = tau
             s_lag[i, b], q_new[i, b], q0[i, b] = oye_lag_element(
                 s_start[i, b], alpha[i, b], cl_q[i, b], tau, dt, az, sp, sn, fp, fn,
@@ -610,38 +697,101 @@ def stall_update(stall, state, flow, dt):
     return out, StallState(s_new, flag_new, q_new, flow.tau, state.memory)
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def placement(azimuth, rotor_speed, columns, blades, magnitude_direction):
+    """Where the N_c blades sit on the surface columns at ``azimuth`` of blade 0 (R 3.4).
+
+    Parameters
+    ----------
+    azimuth : float
+        Azimuth of blade 0 [rad].
+    rotor_speed : float
+        Omega [rad/s].
+    columns, blades : int
+        N_c and N_b.
+    magnitude_direction : bool
+        :attr:`BladePlacement.magnitude_direction`.
+
+    Returns
+    -------
+    BladePlacement
+    """
+    dpsi = 2.0 * np.pi / columns
+    # Blade b sits between columns (b + k0) mod N_c and the next with weights 1 - w and w.
+    frac = (azimuth / dpsi - 0.5) % columns
+    whole = int(frac)
+    return BladePlacement(whole % columns, frac - whole, azimuth, dpsi, rotor_speed,
+                          columns // blades, magnitude_direction)
+
+
 @njit(cache=True, error_model="numpy")
-def step(blade, polars, surface, stall, place, inflow, stall_state, settings, lift_factor):
+def step(blade, polars, surface, stall, inputs, incoming, state, lift_factor):
     """One rotor step in one compiled call: the kernels above in their order.
 
-    :func:`inflow_at_end`, :func:`blade_flow`, :func:`stall_update`, :func:`blade_forces`,
-    :func:`rotor_loads`, :func:`induction_update` (the same functions, called from compiled
-    code, so that the Python overhead of six calls and their records is paid once).
+    :func:`placement`, :func:`inflow_at_end`, :func:`blade_flow`, :func:`stall_update`,
+    :func:`blade_forces`, :func:`rotor_loads`, :func:`induction_update` (the same functions,
+    called from compiled code, so that the Python overhead of six calls and their records is
+    paid once).
 
-    ``lift_factor`` (N_r, 1) multiplies the dynamic lift of each row (the blade-end losses of
-    :mod:`vawt.end_losses`; ones without them).
+    Parameters
+    ----------
+    blade : BladeRows
+    polars : PolarTables
+    surface : SurfaceCells
+    stall : StallRows
+    inputs : StepInputs
+    incoming : numpy.ndarray
+        V0 of this step at every surface element, rotor frame [m/s], (3, N_r, N_c) (the
+        downwind columns are overwritten, R 3.2); of size 0: ``inputs.uniform_wind`` along X.
+    state : StateArrays
+        At the start of the step.
+    lift_factor : numpy.ndarray
+        (N_r, 1): multiplies the dynamic lift of each row (the blade-end losses of
+        :mod:`vawt.end_losses`; ones without them).
 
     Returns
     -------
     StepResult
-        The angles of attack, the blade forces (3, N_r, N_c) [N], the rotor loads, and the
-        inflow and the stall state at the end of the step, in one flat record.
+        The angles of attack, the blade forces (3, N_r, N_c) [N], the rotor loads, the probes,
+        and the inflow and the stall state at the end of the step, in one flat record.
     """
+    rows, nc = state.separation.shape
+    v0 = incoming
+    if v0.size == 0:  # uniform wind, relative to the moving surface
+        v0 = np.zeros((3, rows, nc))
+        v0[0] = inputs.uniform_wind
+    place = placement(inputs.azimuth, inputs.rotor_speed, nc, inputs.blades,
+                      inputs.magnitude_direction)
+    settings = InflowFilter(inputs.inflow_radius, inputs.inflow_time_scale, inputs.dt)
+    vi = state.induced_velocity
+    inflow = SurfaceInflow(v0, vi, state.inflow_intermediate, state.quasi_steady_induced_velocity,
+                           vi, state.inflow_time_constant)
+    stall_state = StallState(state.separation, state.stall_flag, state.quasi_steady_separation,
+                             state.stall_time_constant, state.stall_memory)
     inflow = inflow_at_end(surface, inflow, settings)
-    flow = blade_flow(blade, polars, place, inflow)
-    flow, stall_end = stall_update(stall, stall_state, flow, settings.dt)
+    cos_psi, sin_psi = blade_angles(place, nc)
+    # The arrays the state and the outputs keep, in one block (StepResult.values)
+    values = np.empty((STEP_VALUES, rows, nc))
+    flow = _blade_flow(blade, polars, place, inflow, cos_psi, sin_psi, values[0], values[16])
+    flow, stall_end = _stall_update(stall, stall_state, flow, settings.dt, values[14],
+                                    values[15])
     cl = flow.cl  # a fresh array of blade_flow or stall_update: scaled in place
     for i in range(cl.shape[0]):
         f = lift_factor[i, 0]
         if f != 1.0:
             for b in range(cl.shape[1]):
                 cl[i, b] *= f
-    force = blade_forces(blade, place, flow)
+    force = values[1:4]
+    _blade_forces(blade, flow, cos_psi, sin_psi, force)
     loads = rotor_loads(blade, place, flow, force)
-    inflow_end = induction_update(surface, place, force, inflow, settings)
+    induced = values[4:7]
+    _induction_update(surface, place, force, inflow, settings, induced, values[7:10],
+                      values[10:13], values[13])
+    pr, pc = inputs.probe_row, inputs.probe_column
+    alpha = flow.alpha
+    ahead, behind = (pc - place.k0) % nc, (pc - place.k0 - 1) % nc
+    alpha_probe = (1.0 - place.w) * alpha[pr, ahead] + place.w * alpha[pr, behind]
     return StepResult(
-        flow.alpha, force, loads.thrust, loads.side_force, loads.torque, inflow_end.induced,
-        inflow_end.intermediate, inflow_end.quasi_steady, inflow_end.time_constant,
-        stall_end.separation, stall_end.flag, stall_end.quasi_steady, stall_end.time_constant,
-        stall_end.memory,
+        values, stall_end.flag, stall_end.memory, loads.thrust, loads.side_force, loads.torque,
+        alpha_probe, induced[0, pr, pc],
     )

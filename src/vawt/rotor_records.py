@@ -268,44 +268,106 @@ class StallState(NamedTuple):
     memory: np.ndarray
 
 
+class StepInputs(NamedTuple):
+    """The scalars of one compiled rotor step (:func:`vawt.rotor_kernels.step`).
+
+    One record built per step in place of :class:`BladePlacement` and :class:`InflowFilter`,
+    which the compiled step builds itself (each record built in Python costs about as much as
+    three arrays handed across the call).
+
+    Attributes
+    ----------
+    azimuth : float
+        Azimuth of blade 0 at the end of the step, in the rotor frame [rad].
+    rotor_speed : float
+        Omega [rad/s].
+    dt : float
+        Step [s].
+    inflow_radius, inflow_time_scale : float
+        :attr:`InflowFilter.radius` [m] and :attr:`InflowFilter.scale` [-].
+    uniform_wind : float
+        V0 along X relative to the swept surface (the wind less the surge velocity) [m/s] where
+        the step is given no incoming velocities (an ``incoming`` array of size 0).
+    blades : int
+        N_b.
+    magnitude_direction : bool
+        :attr:`BladePlacement.magnitude_direction`.
+    probe_row, probe_column : int
+        The probe surface element (:attr:`vawt.rotor.RotorModel.probe`).
+    """
+
+    azimuth: float
+    rotor_speed: float
+    dt: float
+    inflow_radius: float
+    inflow_time_scale: float
+    uniform_wind: float
+    blades: int
+    magnitude_direction: bool
+    probe_row: int
+    probe_column: int
+
+
+class StateArrays(NamedTuple):
+    """The arrays of :class:`vawt.rotor.RotorState` at the start of a compiled step, by their names
+    there (one record instead of :class:`SurfaceInflow` and :class:`StallState`, which the
+    compiled step builds from it).
+
+    Attributes
+    ----------
+    separation, stall_flag, quasi_steady_separation, stall_time_constant, stall_memory
+        The dynamic-stall state (:class:`StallState`).
+    inflow_intermediate, induced_velocity, quasi_steady_induced_velocity, inflow_time_constant
+        The TUDk filter's state (:class:`SurfaceInflow`).
+    """
+
+    separation: np.ndarray
+    stall_flag: np.ndarray
+    quasi_steady_separation: np.ndarray
+    stall_time_constant: np.ndarray
+    stall_memory: np.ndarray
+    inflow_intermediate: np.ndarray
+    induced_velocity: np.ndarray
+    quasi_steady_induced_velocity: np.ndarray
+    inflow_time_constant: np.ndarray
+
+
+#: Number of (N_r, N_c) layers of :attr:`StepResult.values`.
+STEP_VALUES = 17
+
+
 class StepResult(NamedTuple):
     """What one compiled rotor step (:func:`vawt.rotor_kernels.step`) returns: the blade forces,
     the rotor loads, the induction update and the stall state at the end of the step.
 
-    One flat record of only the arrays the state and the outputs keep: each array handed back
-    to Python costs about a quarter of a microsecond, and each record about as much as three
-    arrays (numba builds it by calling its class in Python), so the loads, the inflow state
-    and the stall state are fields of this record rather than records of their own.
+    The float arrays the state and the outputs keep are layers of one array, ``values``: each
+    array handed back to Python costs about half a microsecond (numba builds an array object
+    for it), a view taken in Python about a quarter, and the record itself about as much as
+    three arrays (numba builds it by calling its class in Python).
 
     Attributes
     ----------
-    angle_of_attack : numpy.ndarray
-        Per blade element [rad], (N_r, N_c).
-    blade_force : numpy.ndarray
-        Force on every blade element, rotor frame [N], (3, N_r, N_c).
+    values : numpy.ndarray
+        (:data:`STEP_VALUES`, N_r, N_c): layer 0 the angle of attack per blade element [rad];
+        1-3 the force on every blade element, rotor frame [N]; 4-6, 7-9 and 10-12 the TUDk
+        filter's V_i, v' and V_iq at the end of the step, rotor frame [m/s]; 13 its tau1 [s];
+        14 and 15 the separation s and s_q [-]; 16 the stall time constant 3.7 c / |V| of this
+        step [s].
+    flag, memory : numpy.ndarray
+        The rest of the :class:`StallState` at the end of the step.
     thrust, side_force, torque : float
         :class:`RotorLoads` of the real blades [N], [N], [N m].
-    induced, intermediate, quasi_steady : numpy.ndarray
-        The TUDk filter's V_i, v' and V_iq at the end of the step, rotor frame [m/s], each
-        (3, N_r, N_c).
-    inflow_time_constant : numpy.ndarray
-        tau1 at the end of the step [s], (N_r, N_c).
-    separation, flag, quasi_steady_separation, stall_time_constant, memory : numpy.ndarray
-        The :class:`StallState` at the end of the step, with the stall time constant
-        3.7 c / |V| of this step.
+    angle_of_attack_probe : float
+        Angle of attack interpolated to the probe column, in the probe row [rad].
+    induced_velocity_probe : float
+        X component of V_i at the end of the step at the probe surface element [m/s].
     """
 
-    angle_of_attack: np.ndarray
-    blade_force: np.ndarray
+    values: np.ndarray
+    flag: np.ndarray
+    memory: np.ndarray
     thrust: float
     side_force: float
     torque: float
-    induced: np.ndarray
-    intermediate: np.ndarray
-    quasi_steady: np.ndarray
-    inflow_time_constant: np.ndarray
-    separation: np.ndarray
-    flag: np.ndarray
-    quasi_steady_separation: np.ndarray
-    stall_time_constant: np.ndarray
-    memory: np.ndarray
+    angle_of_attack_probe: float
+    induced_velocity_probe: float
