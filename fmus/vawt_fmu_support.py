@@ -37,12 +37,20 @@ What pythonfmu 0.7.0 does, and what this class does about it
   checksum, which it checks before the bytes reach Python. A state that cannot be restored is
   refused by fmi2SetFMUstate with fmi2Error and a message (:data:`REFUSED`), and the instance
   is left as it was.
+* The fast path (item 8 of the shim's header). Each call through pythonfmu enters Python (the
+  GIL, argument lists, a method call). So the values of the Real inputs and outputs live in two
+  ``array.array`` buffers (:class:`Buffered` attributes; :meth:`VawtSlave._make_buffers`) whose
+  addresses, with those of their value references and of the inputs' limits, the slave hands
+  the shim with the status word; once initialised (:meth:`VawtSlave._arm`) the shim sets
+  inputs that pass the checks of :meth:`VawtSlave.set_real`'s fast path and gets these
+  variables without calling into Python, and everything else takes the checked path here.
 * All pythonfmu FMUs in a process share one interpreter. The ``vawt`` package each FMU carries
   in ``resources/vawt`` is imported with :func:`bundled`: as the process's ``vawt`` when no other
   is loaded, else as a private copy (the ``vawt`` entries of ``sys.modules`` are swapped for the
   import), so an FMU always runs its own sources and reads its own ``resources/models``.
 """
 
+import array
 import copy
 import ctypes
 import hashlib
@@ -70,6 +78,10 @@ STATUS_WORD_VALUE_REFERENCE = 2147483001
 #: Written into the word's ``magic`` once the slave keeps ``status`` up to date. Must equal
 #: SHIM_WORD_MAGIC of the shim.
 STATUS_WORD_MAGIC = 0x56415754
+#: Written into the fast path's ``armed`` while the shim may use the buffers (the slave is
+#: initialised and the inputs' limits are those of the installed models). Must equal
+#: SHIM_FAST_MAGIC of the shim.
+FAST_PATH_MAGIC = 0x46415354
 
 OK, DISCARD, ERROR = int(Fmi2Status.ok), int(Fmi2Status.discard), int(Fmi2Status.error)
 #: Status read by the shim after fmi2SetFMUstate when the slave refused the state: the shim
@@ -340,37 +352,74 @@ def bundled(resources, name):
 # ---------------------------------------------------------------------------------------------
 
 
-class InitialOutput:
+class Buffered:
+    """A Real variable whose value lives in one of the slave's fast-path buffers.
+
+    The buffers (``array.array`` of doubles, one for the inputs and one for the outputs, see
+    :meth:`VawtSlave._make_buffers`) are shared with the status shim, which writes inputs into
+    them in fmi2SetReal and copies values out of them in fmi2GetReal without calling into
+    Python. Every Python read and write of the attribute goes to the buffer too, so that the
+    variable has one value whichever path reads it (get_real, the FMU state, the log).
+    """
+
+    def __init__(self):
+        self.buffer, self.index = None, None  # "_fast_in" or "_fast_out", and the element
+
+    def __set_name__(self, owner, name):
+        self.name = name
+
+    def __get__(self, obj, owner=None):
+        if obj is None:
+            return self
+        return obj.__dict__[self.buffer][self.index]
+
+    def __set__(self, obj, value):
+        obj.__dict__[self.buffer][self.index] = value
+
+
+class InitialOutput(Buffered):
     """An output that reads as a parameter's value until the slave is initialised.
 
     A master exchanges values in initialization mode, before the slaves compute anything
     (ours, libcosim and Ecos do; Ecos sets the parameters only after fmi2EnterInitializationMode).
     An output that parameters alone determine (the generator's ``rotor_speed`` is its
     ``initial_rotor_speed``) then hands the neighbours their real start value, whenever the
-    parameter was set: the rotor settles at the generator's initial speed, not at 0.
+    parameter was set: the rotor settles at the generator's initial speed, not at 0. Its own
+    value lives in the outputs' buffer (:class:`Buffered`).
     """
 
     def __init__(self, parameter):
+        super().__init__()
         self.parameter = parameter
-
-    def __set_name__(self, owner, name):
-        self.slot = "_value_" + name
 
     def __get__(self, obj, owner=None):
         if obj is None:
             return self
         if not obj.__dict__.get("_initialized", False):
             return getattr(obj, self.parameter)
-        return obj.__dict__[self.slot]
+        return obj.__dict__[self.buffer][self.index]
 
-    def __set__(self, obj, value):
-        obj.__dict__[self.slot] = value
+
+class _FastPath(ctypes.Structure):
+    """The shim's FastPath (fmus/shim/fmi2_status_shim.c, item 8): the slave's buffers."""
+
+    _fields_ = (("armed", ctypes.c_int32), ("n_inputs", ctypes.c_uint32),
+                ("n_outputs", ctypes.c_uint32), ("input_vrs", ctypes.c_void_p),
+                ("lower", ctypes.c_void_p), ("upper", ctypes.c_void_p),
+                ("inputs", ctypes.c_void_p), ("output_vrs", ctypes.c_void_p),
+                ("outputs", ctypes.c_void_p))
 
 
 class _StatusWord(ctypes.Structure):
-    """The shim's StatusWord (fmus/shim/fmi2_status_shim.c): the status the slave asks for."""
+    """The shim's Shared record (fmus/shim/fmi2_status_shim.c): the status the slave asks for
+    (item 1) and the fast path's buffers (item 8)."""
 
-    _fields_ = (("status", ctypes.c_int32), ("magic", ctypes.c_int32))
+    _fields_ = (("status", ctypes.c_int32), ("magic", ctypes.c_int32), ("fast", _FastPath))
+
+
+def _address(buffer):
+    """The address of an ``array.array``'s first element (0 when it is empty)."""
+    return buffer.buffer_info()[0] if len(buffer) else 0
 
 
 #: Largest finite double: the bound that stands for an open end of a range in the fast input
@@ -425,6 +474,7 @@ class VawtSlave(Fmi2Slave):
         self._time = 0.0
         self._initialized = False
         self._spec = tuple(self.variables())
+        self._make_buffers()
         defaults = {"Real": 0.0, "Integer": 0, "String": ""}
         for v in self._spec:
             setattr(self, v.name, defaults[v.kind] if v.start is None else v.start)
@@ -443,10 +493,13 @@ class VawtSlave(Fmi2Slave):
                         for v in self._spec if v.kind in ("Real", "Integer")}
         self._output_names = [v.name for v in self._spec
                               if v.causality == "output" and v.kind == "Real"]
-        self._outputs = _getter(self._output_names)
+        # every Real output is in the outputs' buffer unless a class attribute claims the name
+        self._outputs = (operator.attrgetter("_fast_out") if self._output_names ==
+                         self._fast_out_names else _getter(self._output_names))
         self._getters = {}  # tuple of value references -> attrgetter (get_real)
-        #: value reference -> (name, lower, upper) of the Real inputs, for set_real after
-        #: initialisation (:meth:`_input_checks`); None until built for the installed models.
+        #: value reference -> (index, lower, upper) of the Real inputs in the inputs' buffer,
+        #: for set_real after initialisation (:meth:`_input_checks`); None until built for the
+        #: installed models (:meth:`_arm`).
         self._fast_inputs = None
         #: True while every input has passed check_inputs' checks (at do_step or when set)
         self._inputs_valid = False
@@ -463,16 +516,88 @@ class VawtSlave(Fmi2Slave):
             self._word.status = value
 
     def _share_status(self, address):
-        """Write the status into the shim's word at ``address`` (a C pointer as text) from now on.
+        """Write the status into the shim's word at ``address`` (a C pointer as text) from now on,
+        and hand the shim the fast path's buffers.
 
         The shim calls this once per instance (fmi2Instantiate, fmi2Reset), through the hidden
         :data:`STATUS_WORD_VALUE_REFERENCE` that it refuses from hosts; it then reads the status
-        there after each call, instead of calling get_integer(:data:`STATUS_VALUE_REFERENCE`).
+        there after each call, instead of calling get_integer(:data:`STATUS_VALUE_REFERENCE`),
+        and, while ``fast.armed`` holds :data:`FAST_PATH_MAGIC` (:meth:`_arm`), sets and gets
+        the Reals of the buffers itself (item 8 of the shim's header).
         """
         word = _StatusWord.from_address(int(address, 16))
         word.status = self._status
+        fast = word.fast
+        fast.armed = 0
+        fast.n_inputs, fast.n_outputs = len(self._fast_in), len(self._fast_out)
+        fast.input_vrs, fast.output_vrs = _address(self._fast_in_vrs), _address(self._fast_out_vrs)
+        fast.lower, fast.upper = _address(self._fast_lower), _address(self._fast_upper)
+        fast.inputs, fast.outputs = _address(self._fast_in), _address(self._fast_out)
         word.magic = STATUS_WORD_MAGIC
         self._word = word
+        if self._fast_inputs is not None:
+            fast.armed = FAST_PATH_MAGIC
+
+    def _make_buffers(self):
+        """The fast path's buffers: every Real input and output of :attr:`_spec` whose name no
+        class attribute claims (other than a :class:`Buffered`) gets an element of the inputs'
+        or the outputs' buffer and a :class:`Buffered` attribute on the class; the buffers'
+        value references, and the inputs' lower and upper limits (set by :meth:`_arm`).
+
+        The arrays never change size (each is pinned by a memoryview, so that resizing it is an
+        error), so their addresses, handed to the shim, stay valid while the slave lives.
+        """
+        cls = type(self)
+        vrs = {v.name: vr for vr, v in enumerate(self._spec)}  # register_variable's numbering
+        names = {}
+        for which, causality in (("_fast_in", "input"), ("_fast_out", "output")):
+            names[which] = [v.name for v in self._spec if v.kind == "Real"
+                            and v.causality == causality
+                            and isinstance(getattr(cls, v.name, Buffered()), Buffered)]
+            for index, name in enumerate(names[which]):
+                descriptor = getattr(cls, name, None)
+                if isinstance(descriptor, Buffered) and (descriptor.buffer, descriptor.index) == (
+                        which, index):
+                    continue
+                if descriptor is None:
+                    descriptor = Buffered()
+                    descriptor.name = name
+                elif descriptor.buffer is not None:  # a parent's, with another layout
+                    descriptor = copy.copy(descriptor)
+                descriptor.buffer, descriptor.index = which, index
+                setattr(cls, name, descriptor)
+        self._fast_in_names, self._fast_out_names = names["_fast_in"], names["_fast_out"]
+        n_in, n_out = len(self._fast_in_names), len(self._fast_out_names)
+        self._fast_in = array.array("d", [0.0] * n_in)
+        self._fast_out = array.array("d", [0.0] * n_out)
+        self._fast_lower = array.array("d", [0.0] * n_in)
+        self._fast_upper = array.array("d", [0.0] * n_in)
+        self._fast_in_vrs = array.array("I", [vrs[n] for n in self._fast_in_names])
+        self._fast_out_vrs = array.array("I", [vrs[n] for n in self._fast_out_names])
+        assert self._fast_in_vrs.itemsize == 4  # fmi2ValueReference is unsigned int
+        self._fast_pins = tuple(memoryview(b) for b in (
+            self._fast_in, self._fast_out, self._fast_lower, self._fast_upper,
+            self._fast_in_vrs, self._fast_out_vrs))
+
+    def _arm(self):
+        """Let the fast path accept inputs (within the limits of the installed models) once
+        the slave is initialised; before, or when the limits cannot be had, it stays off and
+        every set and get takes the checked path."""
+        fast = self._word.fast if self._word is not None else None
+        if fast is not None:
+            fast.armed = 0
+        self._fast_inputs = None
+        if not self._initialized:
+            return
+        try:
+            checks = self._input_checks()
+        except Exception:  # set_real builds them (and reports the error) when needed
+            return
+        for index, lower, upper in checks.values():
+            self._fast_lower[index], self._fast_upper[index] = lower, upper
+        self._fast_inputs = checks
+        if fast is not None:
+            fast.armed = FAST_PATH_MAGIC
 
     # -- to be provided by the slaves -----------------------------------------------------------
 
@@ -504,17 +629,17 @@ class VawtSlave(Fmi2Slave):
         return {}
 
     def _input_checks(self):
-        """Value reference -> (name, lower, upper) of the Real inputs: the declared range within
-        :meth:`input_limits`, open ends as +-:data:`_HUGE` (so that +-inf and NaN fail)."""
+        """Value reference -> (index in the inputs' buffer, lower, upper) of the Real inputs in
+        the buffer: the declared range within :meth:`input_limits`, open ends as
+        +-:data:`_HUGE` (so that +-inf and NaN fail)."""
         limits = self.input_limits()
         checks = {}
-        for vr, name in self._names["Real"].items():
-            if vr not in self._settable_run or hasattr(type(self), name):
-                continue  # (a class attribute may be a descriptor: set it by the checked path)
+        for index, (vr, name) in enumerate(zip(self._fast_in_vrs, self._fast_in_names,
+                                               strict=True)):
             lower, upper, _ = self._ranges[name]
             extra_lower, extra_upper = limits.get(name, (-math.inf, math.inf))
             lower, upper = max(lower, extra_lower, -_HUGE), min(upper, extra_upper, _HUGE)
-            checks[vr] = (name, lower, upper)
+            checks[vr] = (index, lower, upper)
         return checks
 
     #: Attributes holding what the parameters build (modules, frozen model records): saved by
@@ -607,7 +732,7 @@ class VawtSlave(Fmi2Slave):
         pass
 
     def exit_initialization_mode(self):
-        self._fast_inputs, self._inputs_valid = None, False
+        self._inputs_valid = False
         try:
             self.initialize(self._start_time)
             self._time = self._start_time
@@ -615,6 +740,7 @@ class VawtSlave(Fmi2Slave):
             self._check_outputs("exit_initialization_mode")
         except Exception as exc:
             self._fail(ERROR, self._explain(exc, "exit_initialization_mode"))
+        self._arm()
 
     def describe_state(self):
         """The internal state quoted when an output becomes non-finite (default: none)."""
@@ -638,28 +764,22 @@ class VawtSlave(Fmi2Slave):
                                     f"{given}" + (f"; state: {state}" if state else ""))
 
     def do_step(self, current_time, step_size):
-        status = self._status
-        if status == ERROR:
-            return self._fail(ERROR, f"do_step refused after an earlier error: {self._error}")
-        if status != OK:  # (a write of the property costs 0.2 us)
+        # The common case costs one combined test before and one sum after the step; the
+        # detailed tests (_refuse_step, _check_outputs) name what is wrong. (Formatting the
+        # times into a message each step cost 1 us.)
+        status = self.__dict__["_status_value"]  # (reading the property costs 0.1 us)
+        if status != OK:
+            if status == ERROR:
+                return self._fail(ERROR, f"do_step refused after an earlier error: {self._error}")
             self._status = OK
-        try:
-            if not self._initialized:
-                raise RuntimeError("do_step called before exit_initialization_mode")
-            if not (step_size > 0.0 and math.isfinite(step_size)):
-                raise VariableError("step_size", step_size, "a finite step > 0 s")
-            if not abs(current_time - self._time) <= COMMUNICATION_TOLERANCE * (
-                    1.0 + abs(self._time)):
-                raise VariableError(
-                    "currentCommunicationPoint", current_time,
-                    f"the end of the last step, t = {self._time!r} s (a step continues the "
-                    "previous one; to go back, restore a state saved with fmi2GetFMUstate)")
-            if not self._inputs_valid:  # else set_real checked every input as it was set
-                self.check_inputs()
-                self._inputs_valid = True
-        except Exception as exc:
-            where = f"do_step(t={current_time}, dt={step_size})"
-            return self._fail(ERROR, self._explain(exc, where))
+        time = self._time
+        if not (self._initialized and self._inputs_valid and 0.0 < step_size <= _HUGE
+                and abs(current_time - time) <= COMMUNICATION_TOLERANCE * (1.0 + abs(time))):
+            try:
+                self._check_step(current_time, step_size)
+            except Exception as exc:
+                where = f"do_step(t={current_time}, dt={step_size})"
+                return self._fail(ERROR, self._explain(exc, where))
         try:
             self.advance(current_time, step_size)
         except Exception as exc:
@@ -668,11 +788,28 @@ class VawtSlave(Fmi2Slave):
                      "and a retry with a smaller step may succeed"))
         self._time = current_time + step_size
         try:
-            self._check_outputs(f"do_step(t={current_time}, dt={step_size})")
+            if not math.isfinite(sum(self._outputs(self))):
+                self._check_outputs(f"do_step(t={current_time}, dt={step_size})")
         except Exception as exc:  # also an output that is not a number (TypeError)
             return self._fail(ERROR, self._explain(exc, f"do_step(t={current_time}, "
                                                         f"dt={step_size})"))
         return True
+
+    def _check_step(self, current_time, step_size):
+        """Raise for a step do_step must refuse; check the inputs unless they are known valid."""
+        if not self._initialized:
+            raise RuntimeError("do_step called before exit_initialization_mode")
+        if not (step_size > 0.0 and math.isfinite(step_size)):
+            raise VariableError("step_size", step_size, "a finite step > 0 s")
+        if not abs(current_time - self._time) <= COMMUNICATION_TOLERANCE * (
+                1.0 + abs(self._time)):
+            raise VariableError(
+                "currentCommunicationPoint", current_time,
+                f"the end of the last step, t = {self._time!r} s (a step continues the "
+                "previous one; to go back, restore a state saved with fmi2GetFMUstate)")
+        if not self._inputs_valid:  # else set_real checked every input as it was set
+            self.check_inputs()
+            self._inputs_valid = True
 
     # Fast, guarded variable access (pythonfmu's versions re-check types per call and let
     # exceptions through, which would be fatal).
@@ -716,17 +853,19 @@ class VawtSlave(Fmi2Slave):
         # Fast path after initialisation: Real inputs whose values pass every check of
         # check_inputs (:meth:`_input_checks`), so do_step need not check them again. Anything
         # else takes the checked path below, which names what is wrong.
+        # (Behind the status shim these sets reach Python only when the shim's own fast path,
+        # the same checks in C, refuses them: VawtSlave._arm.)
         checks = self._fast_inputs
         if checks is None and self._initialized:
             checks = self._fast_inputs = self._input_checks()
         if checks is not None:
-            state = self.__dict__
+            buffer = self._fast_in
             try:
                 for vr, value in zip(vrs, values, strict=True):
-                    name, lower, upper = checks[vr]
+                    index, lower, upper = checks[vr]
                     if not (type(value) is float and lower <= value <= upper):
                         break
-                    state[name] = value
+                    buffer[index] = value
                 else:
                     return
             except (KeyError, TypeError, ValueError):
@@ -839,9 +978,10 @@ class VawtSlave(Fmi2Slave):
             self._model_key = state.model_key
             (self._status, self._error, self._start_time, self._stop_time, self._time,
              self._initialized) = state.flags
-            self._fast_inputs, self._inputs_valid = None, False
+            self._inputs_valid = False
         except Exception as exc:
             self._fail(ERROR, self._explain(exc, "set FMU state"))
+        self._arm()
 
     def _unpack(self, state):
         """Turn a deserialised state (:attr:`SavedState.packed`) into one that can be set.

@@ -6,6 +6,7 @@ values that fix the dynamic-stall constants) and :func:`vawt.rotor.step` (each d
 the step size); the outputs are the core's outputs at the end of the step.
 """
 
+import array
 import warnings
 from pathlib import Path
 
@@ -181,6 +182,8 @@ fmi2Error at fmi2ExitInitializationMode, naming the parameter and the allowed va
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        if (self._fast_in_names, self._fast_out_names) != (list(_INPUTS), list(_OUTPUTS)):
+            raise RuntimeError("VawtRotor: the buffers' order is not _INPUTS, _OUTPUTS")
         self._core = None
         self._model = None
         self._state = None
@@ -340,20 +343,19 @@ fmi2Error at fmi2ExitInitializationMode, naming the parameter and the allowed va
             warnings.warn(note, stacklevel=2)
 
     def _publish(self, out):
-        self.thrust = out.thrust
-        self.side_force = out.side_force
-        self.aero_torque = out.aero_torque
-        self.aero_power = out.aero_power
-        self.azimuth = out.azimuth
-        self.induced_velocity_probe = out.induced_velocity_probe
-        self.angle_of_attack_probe = out.angle_of_attack_probe
-        self.rotor_mean_wind_speed = out.rotor_mean_wind_speed
+        # The outputs' buffer (VawtSlave._make_buffers) holds the outputs in the order of
+        # _OUTPUTS: one write of it costs a third of eight writes of attributes (each of which
+        # is a write into the buffer through a descriptor).
+        self._fast_out[:] = array.array("d", (
+            out.thrust, out.side_force, out.aero_torque, out.aero_power, out.azimuth,
+            out.induced_velocity_probe, out.angle_of_attack_probe, out.rotor_mean_wind_speed))
 
     def advance(self, current_time, step_size):
         # No warnings are captured here: the core warns only while the rotor is built (Reynolds
         # numbers outside the tables, logged by initialize); catching them every step cost 4 us
         # of a 100 us step. A non-finite output is an fmi2Error (VawtSlave._check_outputs).
-        state, out = self._core.step(self._model, self._state, step_size, self.wind_speed,
-                                     self.rotor_speed, self.surge_position, self.surge_velocity)
+        # The inputs' buffer holds wind_speed, rotor_speed, surge_position, surge_velocity
+        # (_INPUTS), the order of rotor.step's arguments.
+        state, out = self._core.step(self._model, self._state, step_size, *self._fast_in)
         self._state = state
         self._publish(out)

@@ -6,16 +6,16 @@
  * fmi2Error, a failed exit_initialization_mode cannot be signalled at all, and log messages
  * (errors included) reach the host only when it switched debug logging on. This library is the
  * FMU's binaries/linux64/<modelIdentifier>.so; it loads pythonfmu's library (shipped beside it as
- * libpythonfmu-export.so) and forwards every FMI function to it, with three changes:
+ * libpythonfmu-export.so) and forwards every FMI function to it, with these changes:
  *
  *  1. Status. After the calls a slave can fail in (fmi2EnterInitializationMode,
  *     fmi2ExitInitializationMode, fmi2DoStep when it returned fmi2Discard, fmi2SetReal,
  *     fmi2SetInteger, fmi2SetBoolean, fmi2SetString, fmi2GetFMUstate, fmi2SetFMUstate) the shim
  *     reads the status the slave requests and returns fmi2Error when the slave asks for it. The
- *     status comes from a word in the shim's record of the instance, whose address the shim
- *     hands the slave at fmi2Instantiate (and fmi2Reset) through a hidden String value
- *     reference (SHIM_WORD_VR) and which the slave writes through ctypes whenever its status
- *     changes; a slave that did not take the address (e.g. one of another package) is asked
+ *     status comes from a word in the shim's record of the instance (Shared, which also holds
+ *     the fast path of item 8), whose address the shim hands the slave at fmi2Instantiate (and
+ *     fmi2Reset) through a hidden String value reference (SHIM_WORD_VR) and which the slave
+ *     writes through ctypes whenever its status changes; a slave that did not take the address (e.g. one of another package) is asked
  *     through a hidden Integer value reference instead (SHIM_STATUS_VR, answered in get_integer:
  *     a second call into Python, about 2 us, which fmi2SetReal paid each step before).
  *     fmi2SetFMUstate always asks through SHIM_STATUS_VR, whose answer also says whether the
@@ -75,6 +75,31 @@
  *     A state freshly deserialised counts as saved by this instance (fmi2SetFMUstate and
  *     fmi2FreeFMUstate accept it). fmi2GetFMUstate and fmi2DeSerializeFMUstate with a non-NULL
  *     *FMUstate of this instance replace that state (pythonfmu would leak it).
+ *  8. The fast path of fmi2SetReal and fmi2GetReal. Through pythonfmu each call enters Python
+ *     (the GIL, lists of value references and values, a method call): 2.5-3.2 us each for the
+ *     rotor's four inputs and seven outputs through fmpy, against 0.9 us for the bare ctypes
+ *     call, and the set and the get of each step cost more than the 3 us that the slave's
+ *     Python adds to its 100 us step at 20 x 36. So the slave keeps the values of
+ *     its Real inputs and outputs in two arrays of doubles (vawt_fmu_support.VawtSlave: every
+ *     Python read and write of such a variable goes to its element, so the state, its
+ *     serialisation, the log and pythonfmu's own calls see the same values), and at the
+ *     handover of item 1 it writes into the FastPath that follows the status word the
+ *     addresses of these arrays, of their value references and of the inputs' allowed ranges
+ *     (finite, inclusive: the declared range within what the model accepts, e.g. the rotor's
+ *     tip-speed limit). It sets FastPath.armed to SHIM_FAST_MAGIC while these hold (from a
+ *     successful fmi2ExitInitializationMode, after every fmi2SetFMUstate that restores an
+ *     initialised state; never before initialisation) and clears it otherwise. Then:
+ *       - fmi2SetReal in step complete, with the slave's status fmi2OK, whose value references
+ *         are all fast-path inputs and whose values all lie within their ranges (so NaN and
+ *         +-inf do not), writes the values into the inputs' array and returns fmi2OK;
+ *       - fmi2GetReal in step complete or step failed whose value references are all fast-path
+ *         outputs or inputs copies the values from the arrays and returns fmi2OK.
+ *     Every other call (a parameter, a value out of range, another state, a slave that did not
+ *     arm) takes the checked path through pythonfmu, which logs and returns what it did before,
+ *     so a host sees exactly the FMI 2.0 behaviour of the checked path, only faster; the state
+ *     machine (item 5) is consulted first as for every call. Per step only fmi2DoStep enters
+ *     Python. The slave's arrays live as long as the slave object; fmi2Reset hands the shared
+ *     record to the new slave object (cleared first), fmi2FreeInstance ends both.
 
  * Everything else is passed through unchanged, so the FMU behaves as pythonfmu's otherwise.
  * The FMI headers are the standard ones (2-clause BSD), e.g. the copy that FMPy ships.
@@ -101,6 +126,12 @@
 /* What the slave writes into StatusWord.magic when it accepted the address; must equal
    vawt_fmu_support.STATUS_WORD_MAGIC. */
 #define SHIM_WORD_MAGIC 0x56415754
+/* What the slave writes into FastPath.armed while the shim may use its buffers (item 8); must
+   equal vawt_fmu_support.FAST_PATH_MAGIC. */
+#define SHIM_FAST_MAGIC 0x46415354
+/* Most values of one fmi2SetReal that the fast path takes (item 8); longer calls take the
+   checked path. */
+#define SHIM_FAST_MAX 64
 /* Status a slave reports after fmi2SetFMUstate when it refused the state; must equal
    vawt_fmu_support.REFUSED. */
 #define SHIM_REFUSED 100
@@ -165,9 +196,30 @@ typedef struct {
     volatile int32_t magic;  /* SHIM_WORD_MAGIC once the slave writes `status` */
 } StatusWord;
 
+/* The fast path (item 8): the slave's buffers of Real inputs and outputs, which the slave fills
+   in at the handover (in its own memory, which lives as long as the slave object) and which the
+   shim reads and writes without calling into Python while `armed` is SHIM_FAST_MAGIC. */
+typedef struct {
+    volatile int32_t armed;  /* SHIM_FAST_MAGIC: initialised, `lower` and `upper` hold */
+    uint32_t n_inputs;       /* elements of input_vrs, lower, upper and inputs */
+    uint32_t n_outputs;      /* elements of output_vrs and outputs */
+    const fmi2ValueReference* input_vrs;
+    const fmi2Real* lower;   /* the inputs' allowed ranges, finite, inclusive */
+    const fmi2Real* upper;
+    fmi2Real* inputs;        /* the values of the slave's input variables */
+    const fmi2ValueReference* output_vrs;
+    fmi2Real* outputs;       /* the values of the slave's output variables */
+} FastPath;
+
+/* What the shim hands the slave (items 1 and 8); must match vawt_fmu_support._StatusWord. */
+typedef struct {
+    StatusWord word;
+    FastPath fast;
+} Shared;
+
 /* One record per instance: the host's callbacks and logging choice, and ours for pythonfmu. */
 typedef struct Shim {
-    StatusWord word;
+    Shared shared;
     fmi2CallbackFunctions host;
     fmi2CallbackFunctions own;
     fmi2Component component;
@@ -375,22 +427,80 @@ static fmi2Integer slave_status(fmi2Component c)
 static fmi2Status requested(Shim* s, fmi2Component c, fmi2Status status)
 {
     if (status != fmi2OK && status != fmi2Discard) return status;
-    fmi2Integer asked = s->word.magic == SHIM_WORD_MAGIC ? s->word.status : slave_status(c);
+    fmi2Integer asked = s->shared.word.magic == SHIM_WORD_MAGIC ? s->shared.word.status : slave_status(c);
     return asked == fmi2Error ? fmi2Error : status;
 }
 
-/* Hand the slave the address of its status word (a hidden String); a slave that does not take
-   it (not a vawt slave, or an older one) leaves the magic unset and is asked through
-   SHIM_STATUS_VR. */
+/* Hand the slave the address of its status word and fast path (a hidden String); a slave that
+   does not take it (not a vawt slave, or an older one) leaves the magic unset and is asked
+   through SHIM_STATUS_VR, and its fast path stays off. */
 static void share_status_word(Shim* s, fmi2Component c)
 {
     char text[64];
     fmi2String value = text;
     const fmi2ValueReference vr = SHIM_WORD_VR;
-    s->word.magic = 0;
-    s->word.status = fmi2OK;
-    snprintf(text, sizeof text, "%p", (void*)&s->word);
-    if (inner.SetString(c, &vr, 1, &value) != fmi2OK) s->word.magic = 0;
+    memset(&s->shared, 0, sizeof s->shared);
+    s->shared.word.status = fmi2OK;
+    snprintf(text, sizeof text, "%p", (void*)&s->shared);
+    if (inner.SetString(c, &vr, 1, &value) != fmi2OK) memset(&s->shared, 0, sizeof s->shared);
+}
+
+/* The fast path of `s` when the slave armed it, else NULL. */
+static const FastPath* fast_path(const Shim* s)
+{
+    const FastPath* f = &s->shared.fast;
+    return s->shared.word.magic == SHIM_WORD_MAGIC && f->armed == SHIM_FAST_MAGIC ? f : NULL;
+}
+
+/* The index of `vr` in `vrs` (n elements), or -1. */
+static long find_vr(const fmi2ValueReference* vrs, uint32_t n, fmi2ValueReference vr)
+{
+    for (uint32_t i = 0; i < n; i++)
+        if (vrs[i] == vr) return (long)i;
+    return -1;
+}
+
+/* fmi2SetReal by the fast path (item 8): in step complete, with the slave's status fmi2OK, when
+   every value reference is a fast-path input and every value lies within its range (which
+   excludes NaN and +-inf), the values go into the slave's buffer and 1 is returned; else
+   nothing is written and 0 sends the call the checked way through pythonfmu. */
+static int fast_set(const Shim* s, const fmi2ValueReference vr[], size_t nvr,
+                    const fmi2Real value[])
+{
+    const FastPath* f = fast_path(s);
+    if (f == NULL || s->mode != S_STEP_COMPLETE || s->shared.word.status != fmi2OK ||
+        nvr > SHIM_FAST_MAX || (nvr > 0 && (vr == NULL || value == NULL)))
+        return 0;
+    long where[SHIM_FAST_MAX];
+    for (size_t i = 0; i < nvr; i++) {
+        where[i] = find_vr(f->input_vrs, f->n_inputs, vr[i]);
+        if (where[i] < 0 || !(value[i] >= f->lower[where[i]] && value[i] <= f->upper[where[i]]))
+            return 0;
+    }
+    for (size_t i = 0; i < nvr; i++) f->inputs[where[i]] = value[i];
+    return 1;
+}
+
+/* fmi2GetReal by the fast path (item 8): in step complete or step failed, when every value
+   reference is a fast-path output or input, the values are copied from the slave's buffers
+   (which are its variables) and 1 is returned; else 0 sends the call through pythonfmu. */
+static int fast_get(const Shim* s, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
+{
+    const FastPath* f = fast_path(s);
+    if (f == NULL || !(s->mode & (S_STEP_COMPLETE | S_STEP_FAILED)) ||
+        (nvr > 0 && (vr == NULL || value == NULL)))
+        return 0;
+    for (size_t i = 0; i < nvr; i++) {
+        long j = find_vr(f->output_vrs, f->n_outputs, vr[i]);
+        if (j >= 0) {
+            value[i] = f->outputs[j];
+            continue;
+        }
+        j = find_vr(f->input_vrs, f->n_inputs, vr[i]);
+        if (j < 0) return 0; /* the values copied so far are overwritten by the checked path */
+        value[i] = f->inputs[j];
+    }
+    return 1;
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -675,14 +785,30 @@ FMI2_Export fmi2Status fmi2Reset(fmi2Component c)
         return after(s, check ? requested(s, c, status) : status);                                 \
     }
 
-SHIM_ACCESS(GetReal, fmi2Real, MASK_GET, 0)
 SHIM_ACCESS(GetInteger, fmi2Integer, MASK_GET, 0)
 SHIM_ACCESS(GetBoolean, fmi2Boolean, MASK_GET, 0)
 SHIM_ACCESS(GetString, fmi2String, MASK_GET, 0)
-SHIM_ACCESS(SetReal, const fmi2Real, MASK_SET, 1)
 SHIM_ACCESS(SetInteger, const fmi2Integer, MASK_SET, 1)
 SHIM_ACCESS(SetBoolean, const fmi2Boolean, MASK_SET, 1)
 #undef SHIM_ACCESS
+
+FMI2_Export fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                   fmi2Real value[])
+{
+    Shim* s = allowed(c, "fmi2GetReal", MASK_GET);
+    if (s == NULL) return fmi2Error;
+    if (fast_get(s, vr, nvr, value)) return fmi2OK;
+    return after(s, inner.GetReal(c, vr, nvr, value));
+}
+
+FMI2_Export fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                   const fmi2Real value[])
+{
+    Shim* s = allowed(c, "fmi2SetReal", MASK_SET);
+    if (s == NULL) return fmi2Error;
+    if (fast_set(s, vr, nvr, value)) return fmi2OK;
+    return after(s, requested(s, c, inner.SetReal(c, vr, nvr, value)));
+}
 
 FMI2_Export fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                      const fmi2String value[])
