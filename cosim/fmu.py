@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import ctypes
 import itertools
+import math
+import operator
 import shutil
 from collections import deque
 
@@ -87,9 +89,17 @@ def _check(status: int, function: str) -> None:
 
 
 class _Group:
-    """Variables of one type of one instance, exchanged with one FMI call through fixed buffers."""
+    """Variables of one type of one instance, exchanged with one FMI call through fixed buffers.
 
-    def __init__(self, fmu: FMU2Slave, type_name: str, vrs, slots, getter: bool) -> None:
+    With ``values`` (the master's value vector, float64) a group of Reals needs no copy where it
+    can: outputs whose slots are consecutive are read by fmi2GetReal straight into ``values``
+    (``view`` is then that part of it), and inputs are gathered from ``values`` into the buffer
+    without NumPy (a NumPy call on a few elements costs about 1 us; per macro step of the
+    floating-VAWT system the master made about 30 of them).
+    """
+
+    def __init__(self, fmu: FMU2Slave, type_name: str, vrs, slots, getter: bool,
+                 values: np.ndarray | None = None) -> None:
         ctype, get_name, set_name = _CTYPES[type_name]
         self.name = get_name if getter else set_name
         self.call = _raw(fmu, self.name)
@@ -101,6 +111,20 @@ class _Group:
         self.slots = np.asarray(slots, dtype=np.intp)
         self.real = type_name == "Real"
         self.boolean = type_name == "Boolean"
+        self.values = None  # the value vector this group reads into or gathers from directly
+        self.gather = None  # values' memoryview -> the inputs' values (a tuple, or one float)
+        usable = (values is not None and self.real and self.n > 0 and values.dtype == np.float64
+                  and values.ndim == 1 and values.flags.c_contiguous)
+        if usable and getter and np.array_equal(self.slots, np.arange(self.slots[0],
+                                                                    self.slots[0] + self.n)):
+            self.values = values
+            self.view = values[self.slots[0]:self.slots[0] + self.n]
+            self.buffer = self.view.ctypes.data_as(ctypes.POINTER(fmi2Real))
+            self.memory = memoryview(self.view)  # sum() of it costs a tenth of np.isfinite()
+        elif usable and not getter:
+            self.values = values
+            self.memory = memoryview(values)
+            self.gather = operator.itemgetter(*self.slots.tolist())
 
 
 class FmuInstance:
@@ -226,7 +250,7 @@ class FmuInstance:
                 shutil.rmtree(self.unzip_dir, ignore_errors=True)
 
     # -- exchange ----------------------------------------------------------------------------
-    def bind(self, outputs: dict, inputs: dict) -> None:
+    def bind(self, outputs: dict, inputs: dict, values: np.ndarray | None = None) -> None:
         """Prepare the buffers.
 
         Parameters
@@ -236,8 +260,11 @@ class FmuInstance:
         inputs : dict
             ``{type: (vrs, source slots, factors, offsets)}``: inputs set before a step to
             ``factor * values[source slot] + offset``.
+        values : numpy.ndarray, optional
+            The value vector that :meth:`read` and :meth:`write` will be given: Reals are then
+            exchanged with it without copies where possible (:class:`_Group`).
         """
-        self.outputs = [_Group(self.fmu, t, vrs, slots, True) for t, (vrs, slots) in
+        self.outputs = [_Group(self.fmu, t, vrs, slots, True, values) for t, (vrs, slots) in
                         outputs.items()]
         names = {v.valueReference: v.name for v in self.md.modelVariables if v.type == "Real"}
         self._real_names = {id(g): [names.get(vr, str(vr)) for vr in g.vrs]
@@ -246,9 +273,10 @@ class FmuInstance:
         for t, (vrs, src, fac, off) in inputs.items():
             fac, off = np.asarray(fac, float), np.asarray(off, float)
             identity = bool(np.all(fac == 1.0) and np.all(off == 0.0))
-            self.inputs.append((_Group(self.fmu, t, vrs, src, False),
-                                None if identity else fac, None if identity else off))
+            group = _Group(self.fmu, t, vrs, src, False, values if identity else None)
+            self.inputs.append((group, None if identity else fac, None if identity else off))
         self._do_step = _raw(self.fmu, "fmi2DoStep")
+        self._component = self.fmu.component
 
     def read(self, values: np.ndarray, time: float) -> None:
         """Read the bound variables at ``time`` [s] into ``values``.
@@ -262,6 +290,15 @@ class FmuInstance:
         self.time = time
         try:
             for g in self.outputs:
+                if g.values is values:  # read straight into values (_Group)
+                    status = g.call(g.component, g.vrs, g.n, g.buffer)
+                    if status > 1:
+                        raise FMICallException(g.name, status)
+                    # a sum is finite when every term is (NaN and inf propagate); a finite sum
+                    # that overflows is looked at term by term
+                    if not math.isfinite(sum(g.memory)) and not np.isfinite(g.view).all():
+                        raise self._non_finite(g)
+                    continue
                 _check(g.call(g.component, g.vrs, g.n, g.buffer), g.name)
                 if g.real and not np.isfinite(g.view).all():
                     raise self._non_finite(g)
@@ -288,7 +325,12 @@ class FmuInstance:
         self.time = time
         try:
             for g, factor, offset in self.inputs:
-                if factor is None and g.real:  # identity transformation: the common case
+                if g.values is values:  # gathered without NumPy (_Group)
+                    if g.n == 1:
+                        g.buffer[0] = g.gather(g.memory)
+                    else:
+                        g.buffer[:] = g.gather(g.memory)
+                elif factor is None and g.real:  # identity transformation: the common case
                     g.view[:] = values[g.slots]
                 else:
                     x = values[g.slots] if factor is None else values[g.slots] * factor + offset
@@ -301,6 +343,8 @@ class FmuInstance:
         """``fmi2DoStep`` from ``time`` [s] over ``step_size`` [s]."""
         self.time = time
         try:
-            _check(self._do_step(self.fmu.component, time, step_size, fmi2True), "fmi2DoStep")
+            status = self._do_step(self._component, time, step_size, fmi2True)
+            if status > 1:
+                raise FMICallException("fmi2DoStep", status)
         except Exception as err:
             raise self.fail(err, "fmi2DoStep") from None

@@ -41,15 +41,13 @@ class _Coupling:
     """Slots of the value vector: every variable read after a step has one."""
 
     def __init__(self, plan: Plan) -> None:
-        self.slot: dict = {}
-        for link in plan.links:
-            self._add(link.start)
-        for var in plan.signals:
-            self._add(var)
+        read = list(dict.fromkeys([link.start for link in plan.links] + list(plan.signals)))
+        # the variables of one component and type take consecutive slots, so that the FMU
+        # reads them straight into the value vector (FmuInstance.bind)
+        order = {comp.name: i for i, comp in enumerate(plan.system.components)}
+        read.sort(key=lambda var: (order.get(var.component, len(order)), var.type))
+        self.slot: dict = {var: i for i, var in enumerate(read)}
         self.values = np.zeros(len(self.slot))
-
-    def _add(self, var) -> None:
-        self.slot.setdefault(var, len(self.slot))
 
     def bind(self, plan: Plan, instance: FmuInstance) -> None:
         """Give ``instance`` its output and input groups."""
@@ -65,7 +63,7 @@ class _Coupling:
                 for column, value in zip(group, (link.end.vr, self.slot[link.start],
                                                  link.factor, link.offset), strict=True):
                     column.append(value)
-        instance.bind(dict(outputs), dict(inputs))
+        instance.bind(dict(outputs), dict(inputs), self.values)
 
 
 def _initialize(plan: Plan, instances: list[FmuInstance], coupling: _Coupling) -> None:
