@@ -12,6 +12,8 @@
 4. The same two alternated step by step (one core step, one FMU set + doStep + get), each step
    timed: the 10th percentile and the median of the FMU's excess. Less disturbed by other load
    on the machine than the best-of totals of 1.
+5. One fmi2SetReal of the rotor's four inputs and one fmi2GetReal of its seven outputs, each
+   timed alone (behind the status shim these take its fast path and never enter Python).
 
 Prints figures only. Run: ``python benchmarks/bench_fmu.py [--steps N] [--fmu-dir DIR]``;
 without ``--fmu-dir`` the FMUs are built into a temporary folder first.
@@ -135,6 +137,27 @@ def bench_alternated(path, turbine, steps):
     return core, through_fmpy
 
 
+def bench_calls(path, turbine, calls):
+    """CPU time [s] of one fmi2SetReal of the four inputs and of one fmi2GetReal of the seven
+    outputs (step complete), each the best of 5 loops of ``calls`` calls."""
+    fmu, refs = _instantiate(path, turbine=turbine, wind_speed=WIND, rotor_speed=SPEED)
+    vr_in, vr_out, values_in, values_out, set_real, _, get_real = _c_calls(fmu, refs)
+    values_in[:] = [WIND, SPEED, 0.0, 0.0]
+    times = []
+    for function, vrs, n, values in ((set_real, vr_in, 4, values_in),
+                                     (get_real, vr_out, 7, values_out)):
+        best = math.inf
+        for _ in range(5):
+            t0 = time.process_time()
+            for _ in range(calls):
+                function(fmu.component, vrs, n, values)
+            best = min(best, time.process_time() - t0)
+        times.append(best / calls)
+    fmu.terminate()
+    fmu.freeInstance()
+    return times
+
+
 def bench_libcosim(path, turbine, steps):
     try:
         from libcosimpy.CosimExecution import CosimExecution
@@ -231,6 +254,7 @@ def main(argv=None):
         ecos = bench_ecos(rotor_fmu, args.turbine, n)
         gen = min(bench_generator(generator_fmu, 10 * n) for _ in range(args.repeat))
         alternated = bench_alternated(rotor_fmu, args.turbine, 2 * n)
+        set_call, get_call = bench_calls(rotor_fmu, args.turbine, 10 * n)
     us = 1e6
     print(f"rotor {args.turbine} (20 x 36), {n} steps of {DT} s, best of {args.repeat} "
           "interleaved runs")
@@ -250,6 +274,8 @@ def main(argv=None):
     print(f"  alternated step by step ({2 * n} steps), 10th percentile / median: core "
           f"{c10:.1f} / {c50:.1f} us, fmpy {f10:.1f} / {f50:.1f} us, excess {f10 - c10:+.1f} / "
           f"{f50 - c50:+.1f} us ({100 * (f10 / c10 - 1):+.1f} / {100 * (f50 / c50 - 1):+.1f} %)")
+    print(f"  one call (CPU time, best of 5 x {10 * n}): fmi2SetReal of the 4 inputs "
+          f"{set_call * us:.2f} us, fmi2GetReal of the 7 outputs {get_call * us:.2f} us")
     print(f"SoftStallGenerator.fmu through fmpy, set + doStep + get: "
           f"{gen / (10 * n) * us:.1f} us/step ({10 * n} steps)")
     return np.array([core, through_fmpy])

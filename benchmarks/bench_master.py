@@ -4,9 +4,10 @@
    run for N steps by our master (Jacobi), by a bare loop making the same FMI calls through
    fmpy with preallocated buffers (the time spent in the FMUs and fmpy's call wrappers), and by
    libcosim and Ecos.  The master's overhead per step is its time minus the bare loop's.
-2. If ``fmus/build`` holds the floating-VAWT FMUs: wall and CPU time of
-   ``models/systems/floating_vawt`` over 600 s at h = 0.05 s with uniform wind (issue 10 item 6:
-   <= 4 s warm).
+2. If ``fmus/build`` holds the floating-VAWT FMUs: CPU and wall time of
+   ``models/systems/floating_vawt`` over 600 s at h = 0.05 s with uniform wind in a warm process
+   (after one run), loading included, best of 3 (issue 10 item 6: <= 4 s warm), and the loading
+   alone (a run of one step).
 
 Prints figures only.  Run: ``python benchmarks/bench_master.py [--steps N]``.
 """
@@ -169,7 +170,7 @@ def overhead(n_steps: int, step: float = 0.01) -> None:
               "else; libcosim, Ecos: whole runs of 5 N steps (loading included), best of 3")
 
 
-def floating_vawt() -> None:
+def floating_vawt(repeats: int = 3) -> None:
     system = REPO / "models" / "systems" / "floating_vawt"
     names = ("WindSource", "VawtRotor", "SoftStallGenerator", "SurgePlatform")
     missing = [n for n in names if not (REPO / "fmus" / "build" / f"{n}.fmu").is_file()]
@@ -177,19 +178,34 @@ def floating_vawt() -> None:
         print(f"floating_vawt: skipped, FMUs not built ({', '.join(missing)}); "
               "run `vawt build-fmus`")
         return
-    cpu = time.process_time()
-    wall = timed(run_system, system, progress=False)
-    cpu = time.process_time() - cpu  # the FMUs run in this process: CPU time counts them
-    print(f"floating_vawt, 600 s at 0.05 s (12000 steps), uniform 8 m/s wind: {wall:.1f} s wall "
-          f"time, {cpu:.1f} s CPU time (goal <= 4 s; on a shared machine the CPU time is the "
-          f"fairer figure), {wall / 12000 * 1e3:.2f} ms wall per step")
+    # Warm: the first run in a process also imports the FMUs' vawt and loads the compiled
+    # kernels (about 1 s); a run of one step (extraction, instantiation, initialisation: the
+    # loading every run pays) is timed beside the whole runs.
+    run_system(system, stop_time=0.05, progress=False)
+    runs, loads = [], []
+    for _ in range(repeats):  # the FMUs run in this process: CPU time counts them
+        cpu = time.process_time()
+        run_system(system, stop_time=0.05, progress=False)
+        loads.append(time.process_time() - cpu)
+        cpu, wall = time.process_time(), time.perf_counter()
+        run_system(system, progress=False)
+        runs.append((time.process_time() - cpu, time.perf_counter() - wall))
+    cpu, wall = min(runs)
+    load = min(loads)
+    print(f"floating_vawt, 600 s at 0.05 s (12000 steps), uniform 8 m/s wind, warm, best of "
+          f"{repeats}: {cpu:.2f} s CPU time, {wall:.2f} s wall time (goal <= 4 s; on a shared "
+          f"machine the CPU time is the fairer figure); loading {load:.2f} s CPU, stepping "
+          f"{(cpu - load) / 12000 * 1e6:.0f} us CPU per step")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--steps", type=int, default=2000, help="N of the overhead runs")
+    parser.add_argument("--only-floating", action="store_true",
+                        help="skip the pass-through loops (1.)")
     args = parser.parse_args()
-    overhead(args.steps)
+    if not args.only_floating:
+        overhead(args.steps)
     floating_vawt()
 
 
