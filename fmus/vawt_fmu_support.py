@@ -480,6 +480,12 @@ class VawtSlave(Fmi2Slave):
             setattr(self, v.name, defaults[v.kind] if v.start is None else v.start)
             self.register_variable(_pythonfmu_variable(v))
         by_vr = {var.value_reference: var.name for var in self.vars.values()}
+        if any(by_vr.get(vr) != name for vrs, names in (
+                (self._fast_in_vrs, self._fast_in_names),
+                (self._fast_out_vrs, self._fast_out_names))
+               for vr, name in zip(vrs, names, strict=True)):
+            raise RuntimeError(f"{type(self).__name__}: pythonfmu numbered the variables "
+                               "otherwise than _make_buffers assumed")
         kinds = {v.name: v.kind for v in self._spec}
         self._names = {k: {vr: n for vr, n in by_vr.items() if kinds[n] == k} for k in _KINDS}
         causality = {v.name: v.causality for v in self._spec}
@@ -548,7 +554,8 @@ class VawtSlave(Fmi2Slave):
         error), so their addresses, handed to the shim, stay valid while the slave lives.
         """
         cls = type(self)
-        vrs = {v.name: vr for vr, v in enumerate(self._spec)}  # register_variable's numbering
+        # register_variable's numbering (checked in __init__ once the variables are registered)
+        vrs = {v.name: vr for vr, v in enumerate(self._spec)}
         names = {}
         for which, causality in (("_fast_in", "input"), ("_fast_out", "output")):
             names[which] = [v.name for v in self._spec if v.kind == "Real"
