@@ -76,7 +76,7 @@
  *     fmi2FreeFMUstate accept it). fmi2GetFMUstate and fmi2DeSerializeFMUstate with a non-NULL
  *     *FMUstate of this instance replace that state (pythonfmu would leak it).
  *  8. The fast path of fmi2SetReal and fmi2GetReal. Through pythonfmu each call enters Python
- *     (the GIL, lists of value references and values, a method call): 2.5-3.2 us each for the
+ *     (the GIL, lists of value references and values, a method call): 2.5-3.4 us each for the
  *     rotor's four inputs and seven outputs through fmpy, against 0.9 us for the bare ctypes
  *     call, and the set and the get of each step cost more than the 3 us that the slave's
  *     Python adds to its 100 us step at 20 x 36. So the slave keeps the values of
