@@ -48,6 +48,7 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 from numba.np.arrayobj import make_array, populate_array
 
+from vawt import numba_cache  # noqa: F401 (first: the package-wide cache stamp)
 from vawt.beddoes_leishman_constants import (  # noqa: F401 (re-exported)
     _A1,
     _A2,

@@ -21,6 +21,7 @@ import numpy as np
 from numba import float64 as _F8
 from numba import guvectorize, njit, vectorize
 
+from vawt import numba_cache  # noqa: F401 (first: the package-wide cache stamp)
 from vawt.vector_math import exp_element
 
 #: tau2 / tau1 for r/R = 0.7 (P 7, P 8).

@@ -31,6 +31,7 @@ import numpy as np
 from numba import float64 as _F8
 from numba import guvectorize, int8, njit, vectorize
 
+from vawt import numba_cache  # noqa: F401 (first: the package-wide cache stamp)
 from vawt.beddoes_leishman import (
     MEMORY_SIZE,
     beddoes_leishman_parameters,

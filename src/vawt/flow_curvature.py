@@ -44,6 +44,7 @@ import math
 import numpy as np
 from numba import njit
 
+from vawt import numba_cache  # noqa: F401 (first: the package-wide cache stamp)
 from vawt.errors import InputError
 
 #: Named models: ``none`` (the polar at the quarter-chord angle), ``virtual_incidence`` (FC 1).

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from vawt import numba_cache  # noqa: F401 (first: the package-wide cache stamp)
 from vawt.errors import InputError
 from vawt.reynolds_blend import breakpoint_tables
 

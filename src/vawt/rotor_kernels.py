@@ -42,6 +42,7 @@ import math
 import numpy as np
 from numba import njit
 
+from vawt import numba_cache  # noqa: F401 (first: the package-wide cache stamp)
 from vawt.beddoes_leishman import bl_arrays
 
 # The author's SMALLV: one velocity floor [m/s] for the inflow time constants, the momentum

@@ -33,6 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from vawt import numba_cache  # noqa: F401 (first: the package-wide cache stamp)
 from vawt.polars import lookup_element
 
 #: Radial elements per strut when the file gives none.

@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
+from vawt import numba_cache  # noqa: F401 (first: the package-wide cache stamp)
 from vawt.errors import InputError
 
 #: relative tolerance, in grid cells, for points on the lateral/vertical faces of the box:

@@ -36,6 +36,8 @@ from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
 
+from vawt import numba_cache  # noqa: F401 (first: the package-wide cache stamp)
+
 __all__ = ["atan2_element", "exp_decay", "exp_element", "sincos_element"]
 
 

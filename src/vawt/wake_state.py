@@ -21,6 +21,7 @@ import math
 
 from numba import njit
 
+from vawt import numba_cache  # noqa: F401 (first: the package-wide cache stamp)
 from vawt.errors import InputError
 
 #: Named models and their critical induction factor a_c (inf: no correction).
