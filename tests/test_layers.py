@@ -90,9 +90,14 @@ def test_physics_imports_neither_io_nor_the_application():
     assert not {m: n for m, n in bad.items() if n}
 
 
+#: Core modules that read files which are not input: vawt.numba_cache digests the package's own
+#: sources for numba's cache of compiled kernels (the JIT's configuration, no physics and no data).
+READS_OWN_SOURCES = {"vawt.numba_cache"}
+
+
 def test_physics_opens_no_file():
     offenders = []
-    for module in PHYSICS:
+    for module in set(PHYSICS) - READS_OWN_SOURCES:
         path = PACKAGES["vawt"].joinpath(*module.split(".")[1:]).with_suffix(".py")
         text = path.read_text()
         offenders += [f"{module}: {w}" for w in ("open(", ".read_text(", ".write_text(",
