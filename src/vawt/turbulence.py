@@ -233,17 +233,25 @@ def _inside(shape, fx, fy, fz):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _interpolate(rows, shape, fx, fy, fz, c):
-    """Component ``c`` of the trilinear interpolation at index coordinates (s, j, k) inside the
-    box (:func:`_inside`) [m/s]: periodic along the wind, held to the last cell laterally and
-    vertically, so that points on the top faces (and within rounding of them) use it."""
+def _cell(shape, fx, fy, fz):
+    """The packed row of the cell's first corner and the weights (ws, wy, wz) at index
+    coordinates (s, j, k) inside the box (:func:`_inside`): periodic along the wind, held to
+    the last cell laterally and vertically, so that points on the top faces (and within
+    rounding of them) use it."""
     nx, ny, nz = shape
-    plane = ny * nz
     cs = math.floor(fx)
     cy = min(max(math.floor(fy), 0.0), ny - 2.0)
     cz = min(max(math.floor(fz), 0.0), nz - 2.0)
-    ws, wy, wz = fx - cs, fy - cy, fz - cz  # weights (1 - w, w): exact grid values at 0, 1
-    base = (int(cs) % nx) * plane + int(cy) * nz + int(cz)
+    base = (int(cs) % nx) * (ny * nz) + int(cy) * nz + int(cz)
+    return base, fx - cs, fy - cy, fz - cz  # weights (1 - w, w): exact grid values at 0, 1
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _interpolate(rows, shape, cell, c):
+    """Component ``c`` [m/s] of the trilinear interpolation in ``cell`` (:func:`_cell`)."""
+    base, ws, wy, wz = cell
+    nz = shape[2]
+    plane = shape[1] * nz
     # one axis at a time: z, y, x
     v00 = rows[base, c] * (1.0 - wz) + rows[base, 3 + c] * wz
     v01 = rows[base + nz, c] * (1.0 - wz) + rows[base + nz, 3 + c] * wz
@@ -270,8 +278,9 @@ def _trilinear(rows, shape, scale, offset, x, y, z, out):
         fz = z[p] * scale[2] + offset[2]
         if not _inside(shape, fx, fy, fz):
             return False
+        cell = _cell(shape, fx, fy, fz)
         for c in range(3):
-            out[c, p] = _interpolate(rows, shape, fx, fy, fz, c)
+            out[c, p] = _interpolate(rows, shape, cell, c)
     return True
 
 
@@ -299,10 +308,10 @@ def _trilinear_columns(rows, shape, scale, offset, points, x_shift, z_shift, adv
             fz = (points[2, r, j] + z_shift) * scale[2] + offset[2]
             if not _inside(shape, fx, fy, fz):
                 return np.nan
-            k = columns[j]
-            out[0, r, k] = _interpolate(rows, shape, fx, fy, fz, 0) + wind_speed
-            out[1, r, k] = _interpolate(rows, shape, fx, fy, fz, 1)
-            out[2, r, k] = _interpolate(rows, shape, fx, fy, fz, 2)
+            k, cell = columns[j], _cell(shape, fx, fy, fz)
+            out[0, r, k] = _interpolate(rows, shape, cell, 0) + wind_speed
+            out[1, r, k] = _interpolate(rows, shape, cell, 1)
+            out[2, r, k] = _interpolate(rows, shape, cell, 2)
             mean += weights[r, j] * out[0, r, k]
     return mean
 
