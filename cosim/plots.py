@@ -108,6 +108,39 @@ def _figure(n: int, width: float = 9.0):
     return fig, axes[:, 0]
 
 
+#: Fixed parts of the stacked-panel layout [in]: the right margin, the gap between panels (a
+#: panel's title), the x axis's tick labels and label under the last panel, one line of 9 pt
+#: title or 7 pt note, and per character of a y tick label (10 pt DejaVu Sans digits are 0.088 in
+#: wide) with the ticks, the 8 pt y label and their pads.
+_RIGHT, _GAP, _XAXIS, _TITLE_LINE, _NOTE_LINE = 0.15, 0.3, 0.5, 0.17, 0.12
+_TICK_CHAR, _YAXIS = 0.088, 0.42
+
+
+def _stack_layout(fig, axes, title_lines: int = 1, note_lines: int = 0) -> None:
+    """Margins and gaps of a column of panels, in inches, from what the panels hold.
+
+    In place of ``Figure.tight_layout``, which measures every text of the figure by drawing it
+    (about half of the plots' time, measured): the left margin comes from the longest y tick
+    label of any panel (formatted by the axis's own formatter at its own ticks, which needs no
+    drawing); everything else is fixed, since the panels carry the same kinds of text (a title
+    above each, shared x tick labels under the last one).
+    """
+    width, height = fig.get_size_inches()
+    longest = 1
+    for ax in axes:
+        ticks = [t for t in ax.get_yticks() if ax.get_ylim()[0] <= t <= ax.get_ylim()[1]]
+        labels = ax.yaxis.get_major_formatter().format_ticks(ticks) if ticks else [""]
+        # mathtext labels of log axes ("$\\mathdefault{10^{-3}}$") are about 4 characters wide
+        longest = max(longest, *(4 if "$" in t else len(t) for t in labels))
+    left = _YAXIS + _TICK_CHAR * longest
+    top = 0.12 + _TITLE_LINE * title_lines + _GAP
+    bottom = _XAXIS + (_NOTE_LINE * note_lines + 0.1 if note_lines else 0.0)
+    n = len(axes)
+    panel = (height - top - bottom - _GAP * (n - 1)) / n
+    fig.subplots_adjust(left=left / width, right=1.0 - _RIGHT / width, top=1.0 - top / height,
+                        bottom=bottom / height, hspace=_GAP / panel if panel > 0 else 0.2)
+
+
 def _duration(results: Results) -> float:
     return float(results.time[-1] - results.time[0]) if len(results.time) > 1 else 0.0
 
@@ -196,7 +229,7 @@ def plot_time_series(results: Results, names: Sequence[str], path, *, title: str
         axes[0].annotate("statistics after the dotted line", (0.995, 1.02),
                          xycoords="axes fraction", ha="right", va="bottom", fontsize=7)
     fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
+    _stack_layout(fig, axes)
     fig.savefig(path, dpi=_DPI)
     return Path(path)
 
@@ -262,7 +295,7 @@ def plot_spectra(results: Results, names: Sequence[str], path, transient: float 
         notes.append("constant, not drawn: " + ", ".join(constant))
     fig.suptitle(title, fontsize=9)
     fig.text(0.01, 0.005, "\n".join(notes), fontsize=7, va="bottom")
-    fig.tight_layout(rect=(0, 0.012 * (len(notes) + 1), 1, 1))
+    _stack_layout(fig, axes, note_lines=len(notes))
     fig.savefig(path, dpi=_DPI)
     return Path(path)
 
@@ -281,7 +314,7 @@ def plot_component(results: Results, component: str, path, *, title: str = "") -
     axes[-1].set_xlabel("time [s]")
     fig.suptitle(f"{component}: every recorded signal" + (f"\n{title}" if title else ""),
                  fontsize=9)
-    fig.tight_layout(rect=(0, 0, 1, 1 - 0.15 / fig.get_figheight()))  # room for two title lines
+    _stack_layout(fig, axes, title_lines=2 if title else 1)
     fig.savefig(path, dpi=_DPI)
     return Path(path)
 

@@ -159,3 +159,44 @@ def test_warnings_logged_once_without_the_log_prefixes():
     results = Results(np.arange(3.0), {}, messages={
         "VawtRotor": [text, text, "[ERROR] logStatusError: other"], "Gen": []})
     assert warnings_logged(results) == ["warning from VawtRotor: box.json repeats after 600 s"]
+
+
+def test_layout_keeps_every_text_inside_and_apart(tmp_path, monkeypatch):
+    """The fixed stacked-panel layout (``_stack_layout``, in place of tight_layout) leaves room
+    for what the panels hold: with y tick labels of eight characters (no unit to scale them),
+    a log axis, a two-line title and notes under the spectra, every text lies inside the figure,
+    the panels' texts (titles, tick labels, axis labels) do not overlap each other, the title
+    lies above the first panel and the notes below the last. Measured on the drawn figure, so
+    a margin too small for the labels fails."""
+    from matplotlib.figure import Figure
+
+    figures = []
+    save = Figure.savefig
+    monkeypatch.setattr(Figure, "savefig", lambda fig, *a, **k: (figures.append(fig),
+                                                                 save(fig, *a, **k)))
+    time = np.arange(2000) * 0.05
+    results = Results(time, {"W.wind_speed": 8.0 + np.sin(time),
+                             "R.thrust": -1.25e6 + 2e5 * np.sin(0.7 * time),
+                             "R.count": 10.0 ** (3 + np.sin(time)),
+                             "P.surge_position": 0.5 * np.sin(0.2 * time)},
+                      {"W.wind_speed": "m/s", "P.surge_position": "m"})
+    write_plots(results, tmp_path, system="layout",
+                parameters={"P": {"natural_frequency": 0.03, "damping_ratio": 0.05}})
+    assert len(figures) == 5  # overview, spectra, three components
+    for fig in figures:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        renderer = FigureCanvasAgg(fig).get_renderer()
+        fig.draw(renderer)
+        page = fig.bbox
+        boxes = [ax.get_tightbbox(renderer) for ax in fig.axes]
+        texts = [t.get_window_extent(renderer) for t in fig.texts if t.get_text()]
+        for box in boxes + texts:  # inside the figure, to a pixel
+            assert box.x0 >= page.x0 - 1 and box.x1 <= page.x1 + 1, (box, page)
+            assert box.y0 >= page.y0 - 1 and box.y1 <= page.y1 + 1, (box, page)
+        for upper, lower in zip(boxes[:-1], boxes[1:], strict=True):  # top to bottom, apart
+            assert upper.y0 >= lower.y1, (upper, lower)
+        title = fig._suptitle.get_window_extent(renderer)
+        assert title.y0 >= boxes[0].y1
+        for note in (t for t in fig.texts if t is not fig._suptitle and t.get_text()):
+            assert note.get_window_extent(renderer).y1 <= boxes[-1].y0
