@@ -15,6 +15,7 @@ fmpy's FMI 2.0 headers) in front of pythonfmu's library, shipped beside it as
 """
 
 import argparse
+import atexit
 import contextlib
 import importlib
 import os
@@ -28,6 +29,7 @@ from pathlib import Path
 
 import vawt
 import vawt.io.bundled
+from vawt.numba_cache import package_digest
 from vawt_fmus import documentation
 from vawt_fmus.model_description import complete
 
@@ -205,17 +207,43 @@ def _compile_kernels(stage: Path, with_models: bool):
     instantiates supplies the process's ``vawt``, and numba links a later FMU's cached kernels
     to that copy's functions (``vawt.dynamic_inflow`` and the like), which it would otherwise
     compile at the first rotor step (a second of every run). An FMU without the turbine data
-    is warmed on the repository's (``VAWT_MODELS_DIR``). VawtRotor, the only FMU that offers a
-    choice of stall model, is warmed with ``beddoes_leishman`` too.
+    is warmed on the repository's (``VAWT_MODELS_DIR``). The rotor is warmed with
+    ``beddoes_leishman`` too (VawtRotor offers a choice of stall model), so that one compilation
+    serves every FMU (:func:`_shipped_kernels`).
     """
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VAWT_MODELS_DIR")}
     if not with_models:
         env["VAWT_MODELS_DIR"] = str(_models_dir())
-    command = [sys.executable, "-c", _WARM_UP, str(stage), "1", "1" if with_models else "0"]
+    command = [sys.executable, "-c", _WARM_UP, str(stage), "1", "1"]
     result = subprocess.run(command, cwd=stage, env=env, capture_output=True, text=True,
                             check=False)
     if result.returncode != 0:
         raise RuntimeError(f"compiling the FMU's kernels failed:\n{result.stdout}{result.stderr}")
+
+
+#: Compiled kernels of this process's builds, by the digest of the staged ``vawt`` sources:
+#: {digest: folder of the *.nbi and *.nbc files}. Every FMU ships the same kernels of the same
+#: sources (:func:`_compile_kernels`), and their stamps name no folder (the sources' mtimes are
+#: fixed by ``stamp_sources``, numba's index keys on the file name and this stamp), so one
+#: compilation serves every FMU of a build and every later build of the same sources in this
+#: process (about 40 s of CPU time each, measured: five of them in a test session).
+_KERNELS: dict[str, Path] = {}
+
+
+def _shipped_kernels(stage: Path, with_models: bool) -> Path:
+    """The folder of the compiled kernels for the staged copy ``stage/vawt`` (compiled there,
+    by :func:`_compile_kernels`, the first time its sources are seen in this process)."""
+    digest = package_digest(str(stage / "vawt"))
+    folder = _KERNELS.get(digest)
+    if folder is not None and folder.is_dir():
+        return folder
+    _compile_kernels(stage, with_models)
+    folder = Path(tempfile.mkdtemp(prefix="vawt_kernels_"))
+    atexit.register(shutil.rmtree, folder, True)
+    for path in (stage / "vawt" / "__pycache__").glob("*.nb[ic]"):
+        shutil.copy2(path, folder / path.name)
+    _KERNELS[digest] = folder
+    return folder
 
 
 def _rewrite(raw: Path, target: Path, description: bytes, shim: Path | None, name: str,
@@ -255,7 +283,7 @@ def build_one(name, out_dir, shim: Path | None = None) -> Path:
         slave_class = getattr(module, name)
         slave = slave_class(instance_name="build", resources=str(stage))
         variables = slave.variables()
-        _compile_kernels(stage, with_models)
+        kernels = _shipped_kernels(stage, with_models)
         docs = tmp / "documentation"
         docs.mkdir()
         (docs / "index.html").write_text(documentation.index_html(
@@ -272,7 +300,7 @@ def build_one(name, out_dir, shim: Path | None = None) -> Path:
                                capabilities(shim is not None),
                                {"version": vawt.__version__})
         target = out_dir / f"{name}.fmu"
-        _rewrite(Path(raw), target, description, shim, name, stage / "vawt" / "__pycache__")
+        _rewrite(Path(raw), target, description, shim, name, kernels)
     return target
 
 

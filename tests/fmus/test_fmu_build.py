@@ -173,3 +173,38 @@ def test_later_runs_in_one_process_load_the_shipped_kernels(bundled_fmus, tmp_pa
     assert len(kernels) >= 2  # the private copies of the 2nd and 3rd run (at least)
     for hits, misses in kernels:
         assert int(hits) >= 1 and int(misses) == 0, (hits, misses)
+
+
+def test_one_compilation_serves_every_fmu_of_the_same_sources(tmp_path, monkeypatch):
+    """The kernels are compiled once per content of the vawt sources in a process
+    (``_shipped_kernels``): a second stage of the same sources reuses them, a stage whose
+    sources differ compiles its own. Counted with a stand-in for the compilation (the real one
+    takes about 40 s; that the shipped kernels load without compiling is the test above)."""
+    from vawt_fmus import build
+
+    compiled = []
+
+    def fake_compile(stage, with_models):
+        folder = stage / "vawt" / "__pycache__"
+        folder.mkdir(exist_ok=True)
+        (folder / "rotor_kernels.step-1.py311.nbi").write_text(str(len(compiled)))
+        (folder / "rotor_kernels.step-1.py311.1.nbc").write_text(str(stage))
+        compiled.append(stage)
+
+    monkeypatch.setattr(build, "_KERNELS", {})
+    monkeypatch.setattr(build, "_compile_kernels", fake_compile)
+    stages = []
+    with build._slave_import_path():  # the support module, which stamps the sources
+        for name in ("a", "b", "c"):
+            stages.append(tmp_path / name)
+            stages[-1].mkdir()
+            build._stage(stages[-1], with_models=False)
+    with open(stages[2] / "vawt" / "rotor.py", "a") as f:
+        f.write("\n# changed\n")
+    first = build._shipped_kernels(stages[0], False)
+    assert build._shipped_kernels(stages[1], True) == first  # same sources: no compilation
+    third = build._shipped_kernels(stages[2], False)
+    assert compiled == [stages[0], stages[2]] and third != first
+    assert sorted(p.name for p in first.iterdir()) == ["rotor_kernels.step-1.py311.1.nbc",
+                                                        "rotor_kernels.step-1.py311.nbi"]
+    assert (first / "rotor_kernels.step-1.py311.1.nbc").read_text() == str(stages[0])
