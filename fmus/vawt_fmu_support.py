@@ -60,6 +60,7 @@ import operator
 import os
 import sys
 import threading
+import time
 import traceback
 from dataclasses import dataclass
 from types import SimpleNamespace
@@ -678,6 +679,16 @@ class VawtSlave(Fmi2Slave):
         """What the models of :meth:`build_models` depend on, comparable with ``==``."""
         return tuple(sorted(vars(parameters).items()))
 
+    #: :func:`input_records` of the files the installed models were built from (saved with a
+    #: state, checked when a deserialised one is set: :func:`check_input_files`)
+    _inputs: dict = {}
+
+    def input_files(self, parameters):
+        """The files :meth:`build_models` reads for ``parameters``: a dict of what names each
+        (``"parameter turbine = 'x'"``) to its path (default: none). May raise ValueError or
+        OSError for a file that cannot be read."""
+        return {}
+
     def state_types(self, models):
         """Record classes (by class name) allowed in a deserialised state."""
         return {}
@@ -696,6 +707,7 @@ class VawtSlave(Fmi2Slave):
         for name in self.MODEL_ATTRIBUTES:
             setattr(self, name, models[name])
         self._model_key = key
+        self._inputs = input_records(self.input_files(self.parameters()))
 
     def shared_objects(self):
         """Immutable objects referenced by the internal state that are saved by reference."""
@@ -948,7 +960,7 @@ class VawtSlave(Fmi2Slave):
                 {name: getattr(self, name, None) for name in self.STATE_ATTRIBUTES}, memo))
             return SavedState(type(self).__name__,
                               {v.name: getattr(self, v.name) for v in self._spec},
-                              internal, self._flags(), self._model_key)
+                              internal, self._flags(), self._model_key, inputs=self._inputs)
         except Exception as exc:
             self._fail(ERROR, self._explain(exc, "get FMU state"))
             return SavedState(type(self).__name__, invalid=f"saving it failed ({exc})")
@@ -982,7 +994,7 @@ class VawtSlave(Fmi2Slave):
                 setattr(self, name, value)
             for name, value in internal.items():
                 setattr(self, name, value)
-            self._model_key = state.model_key
+            self._model_key, self._inputs = state.model_key, state.inputs
             (self._status, self._error, self._start_time, self._stop_time, self._time,
              self._initialized) = state.flags
             self._inputs_valid = False
@@ -1002,7 +1014,7 @@ class VawtSlave(Fmi2Slave):
         StateError = vawt_fmu_state.StateError  # noqa: N806
         tree = state.packed
         if not isinstance(tree, dict) or set(tree) != {"slave", "variables", "internal",
-                                                       "flags"}:
+                                                       "flags", "inputs"}:
             raise StateError("the payload is not a state of a vawt FMU")
         if tree["slave"] != type(self).__name__:
             raise StateError(f"the state is one of {tree['slave']!r}, not of "
@@ -1028,12 +1040,16 @@ class VawtSlave(Fmi2Slave):
                 and (stop is None or isinstance(stop, number))
                 and isinstance(initialized, bool)):
             raise StateError(f"the saved status and times {flags!r} are not this FMU's")
+        inputs = tree["inputs"]
+        check_input_records(inputs)
         if initialized:
             parameters = SimpleNamespace(**{v.name: variables[v.name] for v in self._spec
                                             if v.causality == "parameter"})
+            check_input_files(inputs, self.input_files, parameters)
             key = self.model_key(parameters, internal)
             current = {name: getattr(self, name, None) for name in self.MODEL_ATTRIBUTES}
-            if key == self._model_key and all(v is not None for v in current.values()):
+            if (key == self._model_key and same_contents(inputs, self._inputs)
+                    and all(v is not None for v in current.values())):
                 models = current
             else:
                 models = self.build_models(parameters, internal)
@@ -1043,6 +1059,7 @@ class VawtSlave(Fmi2Slave):
             key, models = None, {name: None for name in self.MODEL_ATTRIBUTES}
             restored = vawt_fmu_state.build(internal, {})
         state.variables, state.flags, state.model_key = dict(variables), flags, key
+        state.inputs = inputs
         state.internal = {**models, **restored}
         state.packed = None
 
@@ -1059,6 +1076,7 @@ class VawtSlave(Fmi2Slave):
                     "variables": state.variables,
                     "internal": {name: state.internal[name] for name in cls.STATE_ATTRIBUTES},
                     "flags": tuple(state.flags),
+                    "inputs": state.inputs,
                 })
             return state.serialized
         except Exception:
@@ -1092,6 +1110,8 @@ class SavedState:
         Status, error text, start time, stop time, time, initialised.
     model_key : object
         :meth:`VawtSlave.model_key` of the models in ``internal``.
+    inputs : dict
+        :func:`input_records` of the files those models were built from.
     invalid : str
         Why the state cannot be restored (empty when it can).
 
@@ -1103,11 +1123,121 @@ class SavedState:
         The payload, once serialised (kept, so that size and bytes agree).
     """
 
-    __slots__ = ("slave", "variables", "internal", "flags", "model_key", "invalid", "packed",
-                 "serialized")
+    __slots__ = ("slave", "variables", "internal", "flags", "model_key", "inputs", "invalid",
+                 "packed", "serialized")
 
     def __init__(self, slave, variables=None, internal=None, flags=(), model_key=None,
-                 invalid=""):
+                 invalid="", inputs=None):
         self.slave, self.variables, self.internal = slave, variables or {}, internal or {}
         self.flags, self.model_key, self.invalid = flags, model_key, invalid
+        self.inputs = inputs or {}
         self.packed = self.serialized = None
+
+
+# ---------------------------------------------------------------------------------------------
+# The input files of a state: a deserialised state is set only if the files its models were
+# built from are as they were when it was saved
+# ---------------------------------------------------------------------------------------------
+
+#: A file modified less than this before its digest was taken may change again without a new
+#: modification time (file systems keep times to between 1 ns and 2 s): its size and time are
+#: then never taken to mean "unchanged", it is digested again (git's "racily clean" entries).
+RACY_NS = 2_000_000_000
+#: (real path, size [bytes], mtime [ns]) -> sha256 of a file that was not racy when digested:
+#: a file is read once per process while its size and time stay the same (the rotor's
+#: turbulence box: tens of MB, about 1.4 GB/s)
+_FILE_DIGESTS = {}
+_RECORD_KEYS = {"path": str, "size": int, "mtime_ns": (int, type(None)), "sha256": str}
+
+
+def named_files(parameter, value, files):
+    """``files`` (key -> path, from a reader's ``*_files``) keyed by what names each file:
+    ``"parameter turbine = 'sandia17m'"``, ``"parameter turbine = 'sandia17m', airfoils.X.file"``.
+    """
+    return {f"parameter {parameter} = {value!r}" + (f", {key}" if key else ""): path
+            for key, path in files.items()}
+
+
+def _file_record(path):
+    path = os.path.realpath(path)
+    before = os.stat(path)
+    key = (path, before.st_size, before.st_mtime_ns)
+    digest = _FILE_DIGESTS.get(key)
+    if digest is None:
+        with open(path, "rb") as fh:
+            digest = hashlib.file_digest(fh, "sha256").hexdigest()
+    after = os.stat(path)
+    trusted = ((after.st_size, after.st_mtime_ns) == key[1:]
+               and time.time_ns() - after.st_mtime_ns > RACY_NS)
+    if trusted:
+        _FILE_DIGESTS[key] = digest
+    return {"path": path, "size": after.st_size,
+            "mtime_ns": after.st_mtime_ns if trusted else None, "sha256": digest}
+
+
+def input_records(files):
+    """What -> {path, size [bytes], mtime_ns (None: not to be trusted), sha256} of ``files``
+    (what -> path, :meth:`VawtSlave.input_files`), as they are now."""
+    return {what: _file_record(path) for what, path in files.items()}
+
+
+def check_input_records(inputs):
+    """Raise :class:`vawt_fmu_state.StateError` if ``inputs`` is not a dict of records of
+    :func:`input_records`."""
+    if not (isinstance(inputs, dict) and all(
+            isinstance(what, str) and isinstance(record, dict) and set(record) == set(_RECORD_KEYS)
+            and all(isinstance(record[k], kind) and not isinstance(record[k], bool)
+                    for k, kind in _RECORD_KEYS.items())
+            for what, record in inputs.items())):
+        raise vawt_fmu_state.StateError("the saved input files are not this FMU's (it was "
+                                        "written by another version of the FMU)")
+
+
+def same_contents(inputs, other):
+    """Whether two :func:`input_records` name the same files with the same bytes."""
+    return ({what: r["sha256"] for what, r in inputs.items()}
+            == {what: r["sha256"] for what, r in other.items()})
+
+
+def _change(record, path):
+    """How the file at ``path`` differs from ``record`` (None: it does not)."""
+    try:
+        st = os.stat(path)
+    except OSError as exc:
+        return f"is gone ({exc.strerror})"
+    if (os.path.realpath(path) == record["path"] and record["mtime_ns"] is not None
+            and (st.st_size, st.st_mtime_ns) == (record["size"], record["mtime_ns"])):
+        return None  # the same file, size and time: unchanged, without reading it
+    try:
+        now = _file_record(path)
+    except OSError as exc:
+        return f"cannot be read ({exc.strerror})"
+    if now["sha256"] == record["sha256"]:
+        return None
+    return (f"has other contents: {now['size']} bytes, sha256 {now['sha256'][:16]}... now; "
+            f"{record['size']} bytes, sha256 {record['sha256'][:16]}... when the state was saved")
+
+
+def check_input_files(inputs, input_files, parameters):
+    """Raise :class:`vawt_fmu_state.StateError` naming the first file of ``inputs`` (the
+    :func:`input_records` saved with a state) that is not as it was.
+
+    Each file is looked for where ``input_files(parameters)`` (:meth:`VawtSlave.input_files`)
+    finds it now (a bundled turbine lies in each instance's own resources folder), else where
+    it was. A file of the same path, size and modification time is taken as unchanged (see
+    :data:`RACY_NS`); any other is read and compared by its sha256 digest.
+    """
+    try:
+        now = input_files(parameters)
+    except (ValueError, OSError):  # a file is gone or damaged: each is looked for where it was
+        now = {}
+    for what, record in inputs.items():
+        path = now.get(what, record["path"])
+        change = _change(record, path)
+        if change:
+            moved = ("" if os.path.realpath(path) == record["path"]
+                     else f" (the state was saved with {record['path']})")
+            raise vawt_fmu_state.StateError(
+                f"{what}: the file {path} {change}{moved}; the state was saved with a model built "
+                "from other input files: put the file back as it was when the state was saved, "
+                "or start the run again from initialisation instead of restoring this state")

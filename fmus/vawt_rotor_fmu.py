@@ -20,6 +20,7 @@ from vawt_fmu_support import (
     bundled,
     check_choice,
     check_range,
+    named_files,
 )
 
 #: Largest blade speed |Omega| R accepted [m/s]: the documented rotor-speed range is
@@ -287,6 +288,17 @@ fmi2Error at fmi2ExitInitializationMode, naming the parameter and the allowed va
 
     def model_key(self, parameters, state):
         return super().model_key(parameters, state) + (tuple(state["_nominal"]),)
+
+    def input_files(self, parameters):
+        # the turbine file with its airfoil tables, and the turbulence box's files
+        p = parameters
+        files = named_files("turbine", p.turbine,
+                            bundled(self.resources, "vawt.io.turbines").turbine_files(p.turbine))
+        if p.turbulence_file:
+            boxes = bundled(self.resources, "vawt.io.boxes")
+            files |= named_files("turbulence_file", p.turbulence_file,
+                                 boxes.box_files(p.turbulence_file))
+        return files
 
     def state_types(self, models):
         # RotorState, and the record classes of vawt.rotor_records should the state come to

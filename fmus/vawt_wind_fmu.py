@@ -12,6 +12,7 @@ from vawt_fmu_support import (
     VawtSlave,
     bundled,
     check_choice,
+    named_files,
     span,
 )
 
@@ -118,6 +119,12 @@ after initialisation it is <i>U</i>(<i>t</i><sub>start</sub>).</p>
             p.mode, p.wind_speed_start, p.wind_speed_end, p.step_time, table
         )
         return {"_core": core, "_signal": signal}
+
+    def input_files(self, parameters):
+        # load_csv reads the one file it is given
+        if parameters.mode != "csv":
+            return {}
+        return named_files("csv_file", parameters.csv_file, {"": parameters.csv_file})
 
     def initialize(self, start_time):
         parameters = self.parameters()

@@ -250,3 +250,16 @@ def test_bts_zero_slope(tmp_path):
               slopes=np.array([1000.0, 0.0, 1000.0]))
     with pytest.raises(InputError, match=r"z\.bts: .*slopes non-zero"):
         load_box(tmp_path / "z.bts")
+
+
+def test_box_files_are_box_json_and_its_components_or_the_bts(tmp_path, small_box):
+    # what an FMU state records (the VawtRotor refuses a state whose files changed since)
+    from vawt.io.boxes import box_files
+
+    path = write_hawc2_box(tmp_path / "box", small_box)
+    expected = {"": path.resolve(), **{f"files.{c}": (tmp_path / "box" / f"{c}.bin").resolve()
+                                       for c in "uvw"}}
+    assert box_files(path) == expected and box_files(tmp_path / "box") == expected
+    assert box_files(tmp_path / "x.bts") == {"": (tmp_path / "x.bts").resolve()}
+    with pytest.raises(InputError, match="no such file"):
+        box_files(tmp_path / "none" / "box.json")

@@ -165,3 +165,16 @@ def test_bundled_name_wins_over_a_folder_of_that_name(tmp_path, monkeypatch):
     _expect(tmp_path / "sandia17m", "is a folder, not a turbine file")
     with pytest.raises(InputError, match="unknown turbine; bundled ones are"):
         load_turbine("no_such_rotor")
+
+
+def test_turbine_files_are_the_turbine_file_and_the_airfoil_tables_it_names(tmp_path):
+    # what an FMU state records (the VawtRotor refuses a state whose files changed since)
+    from vawt.io.turbines import turbine_files
+
+    assert turbine_files("sandia17m") == {"": SANDIA.resolve(),
+                                          "airfoils.naca0012.file": AIRFOIL.resolve()}
+    path = _variant(tmp_path, lambda t: t, airfoil_text=AIRFOIL.read_text())
+    assert turbine_files(path) == {"": path.resolve(),
+                                   "airfoils.naca0012.file": (tmp_path / "foil.dat").resolve()}
+    with pytest.raises(InputError, match="no such turbine file"):
+        turbine_files(tmp_path / "none.toml")

@@ -321,6 +321,38 @@ def read_bts(path) -> TurbulenceBox:
 
 
 # --------------------------------------------------------------------------- dispatch
+def box_files(path) -> dict:
+    """The files :func:`load_box` reads for ``path``, by the key that names them.
+
+    For an FMU state that records which files its model was built from (the VawtRotor FMU
+    refuses a state whose files have changed since).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        As for :func:`load_box`.
+
+    Returns
+    -------
+    dict of str to pathlib.Path
+        ``""``: the ``.bts`` file or the ``box.json``; for a HAWC2 box also ``"files.u"``,
+        ``"files.v"``, ``"files.w"``: the component files it names; every path resolved.
+
+    Raises
+    ------
+    InputError
+        If ``path`` is no box, or its ``box.json`` is not valid (:func:`read_box_json`).
+    """
+    path = Path(path)
+    if path.suffix.lower() == ".bts":
+        return {"": path.resolve()}
+    if path.is_dir():
+        path = path / "box.json"
+    meta = read_box_json(path)
+    return {"": path.resolve(), **{f"files.{name}": (path.parent / meta["files"][name]).resolve()
+                                   for name in "uvw"}}
+
+
 def load_box(path) -> TurbulenceBox:
     """Read a box by what ``path`` is: a ``.bts`` file, a ``box.json``, or a folder holding one.
 

@@ -249,6 +249,41 @@ def _extension(path, where, spec) -> DeepStallExtension:
                               nose_angle=pairs["nose_angle_deg"], nose_radius=radius)
 
 
+def turbine_files(name_or_path) -> dict:
+    """The files :func:`load_turbine` reads for ``name_or_path``, by the key that names them.
+
+    For an FMU state that records which files its model was built from (the VawtRotor FMU
+    refuses a state whose files have changed since).
+
+    Parameters
+    ----------
+    name_or_path : str or pathlib.Path
+        As for :func:`load_turbine`.
+
+    Returns
+    -------
+    dict of str to pathlib.Path
+        ``""``: the turbine file; ``"airfoils.NAME.file"``: each airfoil table it names (also
+        one the blade does not use), every path resolved.
+
+    Raises
+    ------
+    InputError
+        If there is no such turbine or the file is not valid TOML.
+    """
+    path = resolve_turbine_path(name_or_path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(path, "syntax", f"not valid TOML: {exc}") from None
+    files = {"": path.resolve()}
+    airfoils = data.get("airfoils")
+    for name, spec in (airfoils.items() if isinstance(airfoils, dict) else ()):
+        if isinstance(spec, dict) and isinstance(spec.get("file"), str):
+            files[f"airfoils.{name}.file"] = (path.parent / spec["file"]).resolve()
+    return files
+
+
 def load_turbine(name_or_path) -> Turbine:
     """Load and validate a turbine file.
 
