@@ -1045,11 +1045,14 @@ class VawtSlave(Fmi2Slave):
         if initialized:
             parameters = SimpleNamespace(**{v.name: variables[v.name] for v in self._spec
                                             if v.causality == "parameter"})
-            check_input_files(inputs, self.input_files, parameters)
             key = self.model_key(parameters, internal)
             current = {name: getattr(self, name, None) for name in self.MODEL_ATTRIBUTES}
-            if (key == self._model_key and same_contents(inputs, self._inputs)
-                    and all(v is not None for v in current.values())):
+            reuse = (key == self._model_key and inputs == self._inputs
+                     and all(v is not None for v in current.values()))
+            # installed models built from these very files: only the files are looked at, not
+            # where the parameters would find them now (which costs a parse of the turbine file)
+            check_input_files(inputs, None if reuse else self.input_files, parameters)
+            if reuse:
                 models = current
             else:
                 models = self.build_models(parameters, internal)
@@ -1193,19 +1196,14 @@ def check_input_records(inputs):
                                         "written by another version of the FMU)")
 
 
-def same_contents(inputs, other):
-    """Whether two :func:`input_records` name the same files with the same bytes."""
-    return ({what: r["sha256"] for what, r in inputs.items()}
-            == {what: r["sha256"] for what, r in other.items()})
-
-
 def _change(record, path):
     """How the file at ``path`` differs from ``record`` (None: it does not)."""
     try:
         st = os.stat(path)
     except OSError as exc:
         return f"is gone ({exc.strerror})"
-    if (os.path.realpath(path) == record["path"] and record["mtime_ns"] is not None
+    same = path == record["path"] or os.path.realpath(path) == record["path"]
+    if (same and record["mtime_ns"] is not None
             and (st.st_size, st.st_mtime_ns) == (record["size"], record["mtime_ns"])):
         return None  # the same file, size and time: unchanged, without reading it
     try:
@@ -1223,16 +1221,17 @@ def check_input_files(inputs, input_files, parameters):
     :func:`input_records` saved with a state) that is not as it was.
 
     Each file is looked for where ``input_files(parameters)`` (:meth:`VawtSlave.input_files`)
-    finds it now (a bundled turbine lies in each instance's own resources folder), else where
-    it was. A file of the same path, size and modification time is taken as unchanged (see
-    :data:`RACY_NS`); any other is read and compared by its sha256 digest.
+    finds it now (a bundled turbine lies in each instance's own resources folder), else (or
+    with ``input_files`` None) where it was. A file of the same path, size and modification
+    time is taken as unchanged (see :data:`RACY_NS`); any other is read and compared by its
+    sha256 digest.
     """
     try:
-        now = input_files(parameters)
+        now = {} if input_files is None else input_files(parameters)
     except (ValueError, OSError):  # a file is gone or damaged: each is looked for where it was
         now = {}
     for what, record in inputs.items():
-        path = now.get(what, record["path"])
+        path = str(now.get(what, record["path"]))
         change = _change(record, path)
         if change:
             moved = ("" if os.path.realpath(path) == record["path"]
