@@ -5,11 +5,20 @@ environment already has) into a fresh virtual environment, and the commands run 
 folder with a private ``XDG_DATA_HOME``, so that nothing is found through the checkout: bundled
 turbines and systems by name, ``vawt build-fmus`` into its default location (the user's data
 folder, never site-packages) and ``vawt run floating_vawt`` finding the FMUs there.
+
+The fresh environment sees the dependencies where the running interpreter has them, whether that
+is the system's Python (as ``.ci/run`` runs the tests) or a virtual environment of its own: a
+``.pth`` file lists the running interpreter's site-packages folders (``--system-site-packages``
+would give the system's, which a virtual environment's dependencies are not in). Those folders
+are added as plain paths, so the ``.pth`` files inside them are not run: the checkout's own
+editable install (a ``.pth`` with an import finder) stays out, and a module missing from the
+wheel cannot be found through it.
 """
 
 from __future__ import annotations
 
 import os
+import site
 import subprocess
 import sys
 import venv
@@ -29,6 +38,15 @@ def _run(command, cwd, env, timeout=600):
     return result
 
 
+def _site_folders():
+    """The running interpreter's site-packages folders (its own, a virtual environment's base
+    ones if it includes them, the user's), where the dependencies are installed."""
+    folders = list(site.getsitepackages())
+    if site.ENABLE_USER_SITE:
+        folders.append(site.getusersitepackages())
+    return [f for f in folders if os.path.isdir(f)]
+
+
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory):
     """(bin folder, environment, working folder) of a venv holding the installed wheel."""
@@ -39,8 +57,12 @@ def installed(tmp_path_factory):
           str(root / "dist")], root, env)
     wheels = sorted((root / "dist").glob("vawt_cosim-*.whl"))
     assert len(wheels) == 1
-    venv.create(root / "venv", system_site_packages=True, with_pip=True)
+    venv.create(root / "venv", with_pip=True)
     bin_dir = root / "venv" / "bin"
+    purelib = _run([str(bin_dir / "python"), "-c",
+                    "import sysconfig; print(sysconfig.get_path('purelib'))"], root, env)
+    (Path(purelib.stdout.strip()) / "_running_interpreter.pth").write_text(
+        "".join(f"{folder}\n" for folder in _site_folders()))
     _run([str(bin_dir / "python"), "-m", "pip", "install", "-q", "--no-deps", str(wheels[0])],
          root, env)
     work = root / "work"
@@ -58,6 +80,9 @@ def test_the_package_is_not_the_checkout(installed):
                 "print(vawt.__file__); print(models_dir()); print(fmu_dir())"], work, env)
     package, models, fmus = out.stdout.split()
     assert "site-packages" in package and "site-packages" in models
+    venv_root = bin_dir.parent.resolve()  # the wheel in the fresh environment, nothing else
+    assert Path(package).resolve().is_relative_to(venv_root), package
+    assert Path(models).resolve().is_relative_to(venv_root), models
     assert str(REPO) not in package + models + fmus
     assert "site-packages" not in fmus  # FMUs are built into the user's data folder
 
