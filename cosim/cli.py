@@ -145,11 +145,14 @@ def main(argv: list[str] | None = None) -> int:
                         print(f"wrote {path}", file=sys.stderr)
                 except Exception as exc:  # the plots of a partial run must not hide its cause
                     print(f"vawt run: no plots of the partial results ({exc})", file=sys.stderr)
+                except KeyboardInterrupt:  # the results are written; the plots may stay undone
+                    print("vawt run: no plots of the partial results (Ctrl-C)", file=sys.stderr)
         return 130 if interrupted else 1
     except KeyboardInterrupt:  # a second Ctrl-C, or one outside the stepping loop
         if csv_path.exists() and csv_path.stat().st_mtime >= started:  # the master wrote it
-            print(f"vawt run: interrupted (a second Ctrl-C: at once); the rows so far are in "
-                  f"{csv_path}, no plots", file=sys.stderr)
+            print(f"vawt run: interrupted (a second Ctrl-C: at once, or one while the "
+                  f"results were saved); the rows so far are in {csv_path}, no plots",
+                  file=sys.stderr)
         else:
             print("vawt run: interrupted before the first step; nothing written",
                   file=sys.stderr)

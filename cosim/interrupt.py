@@ -9,7 +9,8 @@ pythonfmu slave that exception becomes fmi2Fatal of an innocent FMU ("component 
 failed ... unknown error"). :func:`deferred` replaces the handler for the duration of a run:
 the first Ctrl-C only sets a flag, which the master reads after each communication step and
 then stops cleanly (:class:`vawt_cosim.errors.Interrupted`, with the results so far); a second
-Ctrl-C interrupts at once, as usual.
+Ctrl-C interrupts at once, as usual, unless the results are being written or the FMUs
+terminated: :func:`shielded` keeps those from being cut short.
 """
 
 from __future__ import annotations
@@ -69,6 +70,47 @@ def deferred(repeat_interrupts: bool = True, request: StopRequest | None = None)
     previous = signal.signal(signal.SIGINT, handler)
     try:
         yield request
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+#: Printed (once) when Ctrl-C is pressed while :func:`shielded` keeps the results safe.
+SAVING = ("{program}: saving the results; Ctrl-C does not stop that (it is over in a moment, "
+          "then the program ends)")
+
+
+@contextlib.contextmanager
+def shielded(program: str = "vawt run"):
+    """Within the block SIGINT does not interrupt: writing the results and terminating the
+    FMUs are not cut short (a KeyboardInterrupt there would leave a half-written results file
+    and FMUs never freed).
+
+    The first SIGINT within the block prints :data:`SAVING` on standard error; every one is
+    counted in the yielded list, so that the caller can stop once the block is done (the
+    master then raises KeyboardInterrupt if the run was not stopping anyway). Outside the main
+    thread the block runs as it is (no handler can be installed there).
+
+    Parameters
+    ----------
+    program : str
+        The name that starts the message.
+    """
+    pressed: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield pressed
+        return
+
+    def handler(signum, frame):
+        if not pressed:
+            try:  # os.write, not print: the handler may run inside a print to stderr
+                os.write(2, (SAVING.format(program=program) + "\n").encode())
+            except OSError:
+                pass
+        pressed.append(signum)
+
+    previous = signal.signal(signal.SIGINT, handler)
+    try:
+        yield pressed
     finally:
         signal.signal(signal.SIGINT, previous)
 

@@ -27,6 +27,7 @@ from collections import defaultdict
 
 import numpy as np
 
+from vawt_cosim import interrupt
 from vawt_cosim.checks import Plan, plan_run
 from vawt_cosim.errors import CosimError, Interrupted
 from vawt_cosim.fmu import FmuInstance
@@ -138,6 +139,7 @@ def run_plan(plan: Plan, progress: bool = True, csv_path=None, stop=None) -> Res
                         [coupling.slot[v] for v in plan.signals], plan.n_steps + 1)
     instances: list[FmuInstance] = []
     bar = Progress(plan.n_steps, plan.start_time, plan.step_size, enabled=progress)
+    failure = None
     try:
         for comp in plan.system.components:
             md = plan.model_descriptions[comp.name]
@@ -146,23 +148,27 @@ def run_plan(plan: Plan, progress: bool = True, csv_path=None, stop=None) -> Res
         recorder.record(plan.start_time, coupling.values)
         by_name = {inst.name: inst for inst in instances}
         _advance(plan, [by_name[name] for name in plan.order], coupling, recorder, bar, stop)
-    except CosimError as err:
-        err.results = recorder.results(False, {i.name: i.messages() for i in instances})
-        if csv_path is not None:
-            err.results.to_csv(csv_path)
-        raise
-    except KeyboardInterrupt:  # a long run stopped by hand: keep what it computed
-        if csv_path is not None:
-            recorder.results(False).to_csv(csv_path)
-        raise
-    finally:
+    except (CosimError, KeyboardInterrupt) as err:  # a failure, or stopped: keep the rows so far
+        failure = err
+    # The results are written before the FMUs are terminated (should one of them hang or
+    # crash), and a Ctrl-C cuts short neither (interrupt.shielded).
+    with interrupt.shielded() as pressed:
         bar.close()
         messages = {inst.name: inst.messages() for inst in instances}
+        if isinstance(failure, KeyboardInterrupt):
+            results = recorder.results(False)
+        else:
+            results = recorder.results(failure is None, messages)
+        if isinstance(failure, CosimError):
+            failure.results = results
+        if csv_path is not None:
+            results.to_csv(csv_path)
         for inst in instances:
             inst.close()
-    results = recorder.results(True, messages)
-    if csv_path is not None:
-        results.to_csv(csv_path)
+    if failure is not None:
+        raise failure
+    if pressed:  # Ctrl-C while the finished run was saved: it is saved, now stop
+        raise KeyboardInterrupt
     return results
 
 

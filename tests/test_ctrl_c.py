@@ -121,6 +121,68 @@ def test_ctrl_c_stops_the_run_and_keeps_results_and_plots(tmp_path, program):
     assert (out / "time_series.png").stat().st_size > 1000
 
 
+#: ``vawt`` in a process that sends itself SIGINT (a real signal to the process, as a terminal's
+#: Ctrl-C is) each time it starts to write the results file and each time it terminates an
+#: FMU: a Ctrl-C pressed then must cut short neither.
+_SIGNALS_ITSELF = """
+import os, signal, sys
+from vawt_cosim import fmu, recorder
+
+def _pressing(method):
+    def call(self, *args):
+        os.kill(os.getpid(), signal.SIGINT)
+        return method(self, *args)
+    return call
+
+recorder.Results.to_csv = _pressing(recorder.Results.to_csv)
+fmu.FmuInstance.close = _pressing(fmu.FmuInstance.close)
+from vawt.cli import main
+sys.exit(main())
+"""
+SAVING = "vawt run: saving the results; Ctrl-C does not stop that"
+
+
+def _complete(csv_path, stop_time, step):
+    """The results file, checked to hold every row from 0 to ``stop_time``, each complete."""
+    lines = csv_path.read_text().splitlines()
+    width = len(lines[0].split(","))
+    assert all(len(line.split(",")) == width for line in lines[1:]), lines[-1]
+    results = Results.from_csv(csv_path)
+    assert results.time[0] == 0.0 and results.time[-1] == pytest.approx(stop_time)
+    assert len(results.time) == round(stop_time / step) + 1  # no row lost, none cut
+    return results
+
+
+@pytest.mark.usefixtures("bundled_fmus")
+def test_a_second_ctrl_c_while_the_results_are_saved_keeps_them(tmp_path):
+    # The first Ctrl-C from outside stops the run at its macro step; the process signals
+    # itself again while it writes the rows so far and while it terminates each FMU.
+    out = tmp_path / "out"
+    run = Running([sys.executable, "-c", _SIGNALS_ITSELF, "run", "floating_vawt", "--out",
+                   str(out), "--no-plots"])
+    run.wait_for(lambda text: re.search(r"cosim: t = (?!0 s)[0-9.]+ s of", text))
+    code, text = run.ctrl_c()
+    assert code == 130, text
+    _clean(text)
+    assert "vawt run: interrupted at t = " in text and SAVING in text
+    assert text.count(SAVING) == 1  # said once, however often Ctrl-C is pressed
+    _complete(out / "results.csv", _stopped_time(text), 0.05)  # the system's step
+
+
+@pytest.mark.usefixtures("bundled_fmus")
+def test_a_ctrl_c_while_a_finished_run_is_saved_keeps_it_and_stops(tmp_path):
+    out = tmp_path / "out"
+    run = subprocess.run([sys.executable, "-c", _SIGNALS_ITSELF, "run", "floating_vawt",
+                          "--stop-time", "1", "--out", str(out), "--no-progress"],
+                         capture_output=True, text=True, timeout=300, check=False)
+    text = run.stdout + run.stderr
+    assert run.returncode == 130, text
+    _clean(text)
+    assert SAVING in text and "the rows so far are in" in text
+    _complete(out / "results.csv", 1.0, 0.05)
+    assert not (out / "time_series.png").exists()  # stopped: no plots
+
+
 # ------------------------------------------------------------------------- vawt performance
 # 20 x 36 elements: at 6 x 12 the whole sweep took half a second once the rotor step got faster,
 # too short to stop it reliably after its first point
