@@ -148,8 +148,8 @@ def run_plan(plan: Plan, progress: bool = True, csv_path=None, stop=None) -> Res
         recorder.record(plan.start_time, coupling.values)
         by_name = {inst.name: inst for inst in instances}
         _advance(plan, [by_name[name] for name in plan.order], coupling, recorder, bar, stop)
-    except (CosimError, KeyboardInterrupt) as err:  # a failure, or stopped: keep the rows so far
-        failure = err
+    except BaseException as err:  # a failure, stopped, or a fault of this program: keep the
+        failure = err  # rows so far, and free the FMUs in every case (below)
     # The results are written before the FMUs are terminated (should one of them hang or
     # crash), and a Ctrl-C cuts short neither (interrupt.shielded).
     with interrupt.shielded() as pressed:

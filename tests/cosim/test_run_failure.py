@@ -86,3 +86,31 @@ def test_run_after_failure_is_clean(fmus, tmp_path):
         run_system(path, progress=False)
     results = run_system(path, stop_time=0.5, progress=False)
     assert results.complete and results.time[-1] == 0.5
+
+
+def test_a_fault_of_the_master_itself_still_frees_the_fmus_and_keeps_the_rows(
+        fmus, tmp_path, monkeypatch):
+    """An exception that is neither an FMU's failure nor a Ctrl-C (a fault of this program,
+    here injected in the recorder after three rows) propagates as it is, after the rows so far
+    are written and every FMU is terminated and freed."""
+    from vawt_cosim import master
+    from vawt_cosim.fmu import FmuInstance
+    from vawt_cosim.recorder import Recorder
+
+    closed = []
+    close = FmuInstance.close
+    monkeypatch.setattr(FmuInstance, "close", lambda self: (closed.append(self.name),
+                                                            close(self)))
+    record = Recorder.record
+
+    def faulty(self, time, values):
+        if time > 2.5 * H:
+            raise RuntimeError("a fault of the master")
+        record(self, time, values)
+
+    monkeypatch.setattr(Recorder, "record", faulty)
+    csv = tmp_path / "out" / "results.csv"
+    with pytest.raises(RuntimeError, match="a fault of the master"):
+        master.run_system(system(fmus, tmp_path), progress=False, csv_path=csv)
+    assert sorted(closed) == ["Decay", "Failing"]
+    assert np.array_equal(Results.from_csv(csv).time, on_grid(np.arange(3) * H))
