@@ -44,6 +44,9 @@ What pythonfmu 0.7.0 does, and what this class does about it
   the shim with the status word; once initialised (:meth:`VawtSlave._arm`) the shim sets
   inputs that pass the checks of :meth:`VawtSlave.set_real`'s fast path and gets these
   variables without calling into Python, and everything else takes the checked path here.
+  The slave also hands over its log queue and its prepared step (:meth:`VawtSlave._prepare_step`,
+  built for the installed models), which the shim calls itself in fmi2DoStep instead of
+  pythonfmu's dispatch of do_step (item 9); do_step runs the same prepared step.
 * All pythonfmu FMUs in a process share one interpreter. The ``vawt`` package each FMU carries
   in ``resources/vawt`` is imported with :func:`bundled`: as the process's ``vawt`` when no other
   is loaded, else as a private copy (the ``vawt`` entries of ``sys.modules`` are swapped for the
@@ -408,7 +411,8 @@ class _FastPath(ctypes.Structure):
                 ("n_outputs", ctypes.c_uint32), ("input_vrs", ctypes.c_void_p),
                 ("lower", ctypes.c_void_p), ("upper", ctypes.c_void_p),
                 ("inputs", ctypes.c_void_p), ("output_vrs", ctypes.c_void_p),
-                ("outputs", ctypes.c_void_p))
+                ("outputs", ctypes.c_void_p), ("step", ctypes.c_void_p),
+                ("log_queue", ctypes.c_void_p))
 
 
 class _StatusWord(ctypes.Structure):
@@ -508,6 +512,8 @@ class VawtSlave(Fmi2Slave):
         #: for set_real after initialisation (:meth:`_input_checks`); None until built for the
         #: installed models (:meth:`_arm`).
         self._fast_inputs = None
+        #: do_step for the installed models (:meth:`_prepare_step`), None until armed
+        self._fast_step = None
         #: True while every input has passed check_inputs' checks (at do_step or when set)
         self._inputs_valid = False
 
@@ -540,6 +546,8 @@ class VawtSlave(Fmi2Slave):
         fast.input_vrs, fast.output_vrs = _address(self._fast_in_vrs), _address(self._fast_out_vrs)
         fast.lower, fast.upper = _address(self._fast_lower), _address(self._fast_upper)
         fast.inputs, fast.outputs = _address(self._fast_in), _address(self._fast_out)
+        fast.log_queue = id(self.log_queue)  # pythonfmu's queue of messages (Fmi2Slave.log)
+        fast.step = id(self._fast_step) if self._fast_step is not None else None
         word.magic = STATUS_WORD_MAGIC
         self._word = word
         if self._fast_inputs is not None:
@@ -594,17 +602,20 @@ class VawtSlave(Fmi2Slave):
         fast = self._word.fast if self._word is not None else None
         if fast is not None:
             fast.armed = 0
-        self._fast_inputs = None
+            fast.step = None
+        self._fast_inputs = self._fast_step = None
         if not self._initialized:
             return
         try:
             checks = self._input_checks()
+            step = self._prepare_step()
         except Exception:  # set_real builds them (and reports the error) when needed
             return
         for index, lower, upper in checks.values():
             self._fast_lower[index], self._fast_upper[index] = lower, upper
-        self._fast_inputs = checks
+        self._fast_inputs, self._fast_step = checks, step
         if fast is not None:
+            fast.step = id(step) if step is not None else None  # kept alive by _fast_step
             fast.armed = FAST_PATH_MAGIC
 
     # -- to be provided by the slaves -----------------------------------------------------------
@@ -620,6 +631,12 @@ class VawtSlave(Fmi2Slave):
     def advance(self, current_time, step_size):
         """Advance over one step and publish the outputs; change nothing if it raises."""
         raise NotImplementedError
+
+    def prepared_advance(self):
+        """A function (current_time, step_size) doing what :meth:`advance` does, for the
+        installed models (default: :meth:`advance` itself); built again whenever they change
+        (:meth:`_arm`), so it may bind them."""
+        return self.advance
 
     def check_inputs(self):
         """Raise :class:`VariableError` for a bad input (default: every Real input finite).
@@ -783,9 +800,17 @@ class VawtSlave(Fmi2Slave):
                                     f"{given}" + (f"; state: {state}" if state else ""))
 
     def do_step(self, current_time, step_size):
-        # The common case costs one combined test before and one sum after the step; the
-        # detailed tests (_refuse_step, _check_outputs) name what is wrong. (Formatting the
-        # times into a message each step cost 1 us.)
+        # The step prepared for the installed models (:meth:`_prepare_step`), which is what the
+        # status shim calls itself when its fast path is armed; else the checked step.
+        step = self.__dict__.get("_fast_step")
+        if step is not None:
+            return step(current_time, step_size)
+        return self._checked_step(current_time, step_size)
+
+    def _checked_step(self, current_time, step_size):
+        """do_step with every check spelt out: the detailed tests (_check_step, _check_outputs)
+        name what is wrong. The prepared step (:meth:`_prepare_step`) comes here for anything
+        but the common case."""
         status = self.__dict__["_status_value"]  # (reading the property costs 0.1 us)
         if status != OK:
             if status == ERROR:
@@ -802,17 +827,65 @@ class VawtSlave(Fmi2Slave):
         try:
             self.advance(current_time, step_size)
         except Exception as exc:
-            return self._fail(DISCARD, self._explain(
-                exc, f"do_step(t={current_time}, dt={step_size}) failed; the state is unchanged "
-                     "and a retry with a smaller step may succeed"))
+            return self._step_failed(exc, current_time, step_size)
         self._time = current_time + step_size
         try:
-            if not math.isfinite(sum(self._outputs(self))):
-                self._check_outputs(f"do_step(t={current_time}, dt={step_size})")
+            finite = math.isfinite(sum(self._outputs(self)))
+        except Exception:  # an output that is not a number (TypeError): named below
+            finite = False
+        if not finite:
+            return self._outputs_failed(current_time, step_size)
+        return True
+
+    def _step_failed(self, exc, current_time, step_size):
+        """fmi2Discard for an exception ``exc`` in :meth:`advance` (which changed nothing)."""
+        return self._fail(DISCARD, self._explain(
+            exc, f"do_step(t={current_time}, dt={step_size}) failed; the state is unchanged "
+                 "and a retry with a smaller step may succeed"))
+
+    def _outputs_failed(self, current_time, step_size):
+        """fmi2Error naming the first output that is not finite (or not a number)."""
+        try:
+            self._check_outputs(f"do_step(t={current_time}, dt={step_size})")
         except Exception as exc:  # also an output that is not a number (TypeError)
             return self._fail(ERROR, self._explain(exc, f"do_step(t={current_time}, "
                                                         f"dt={step_size})"))
         return True
+
+    def _prepare_step(self):
+        """do_step for the installed models, with what does not change between steps bound.
+
+        The common case (status fmi2OK, initialised, every input known valid, a finite step
+        > 0 that continues the last one, no exception, finite outputs) is what
+        :meth:`_checked_step` does with these values: the same tests, the same
+        :meth:`prepared_advance` (which its :meth:`advance` runs), the same sum of the outputs;
+        anything else is handed to it, or to the same handlers of failures. Built by
+        :meth:`_arm`; the status shim calls it directly in fmi2DoStep while its fast path is
+        armed (item 9 of its header), without pythonfmu's dispatch (2-3 us of a 70 us step).
+        None when an output is not in the outputs' buffer.
+        """
+        if self._output_names != self._fast_out_names:
+            return None
+        d, outputs = self.__dict__, self._fast_out
+        advance, checked = self.prepared_advance(), self._checked_step
+        isfinite, tolerance = math.isfinite, COMMUNICATION_TOLERANCE
+
+        def step(current_time, step_size):
+            time = d["_time"]
+            if not (d["_status_value"] == OK and d["_initialized"] and d["_inputs_valid"]
+                    and 0.0 < step_size <= _HUGE
+                    and abs(current_time - time) <= tolerance * (1.0 + abs(time))):
+                return checked(current_time, step_size)
+            try:
+                advance(current_time, step_size)
+            except Exception as exc:
+                return self._step_failed(exc, current_time, step_size)
+            d["_time"] = current_time + step_size
+            if isfinite(sum(outputs)):
+                return True
+            return self._outputs_failed(current_time, step_size)
+
+        return step
 
     def _check_step(self, current_time, step_size):
         """Raise for a step do_step must refuse; check the inputs unless they are known valid."""

@@ -6,7 +6,6 @@ values that fix the dynamic-stall constants) and :func:`vawt.rotor.step` (each d
 the step size); the outputs are the core's outputs at the end of the step.
 """
 
-import array
 import warnings
 from pathlib import Path
 
@@ -355,19 +354,41 @@ fmi2Error at fmi2ExitInitializationMode, naming the parameter and the allowed va
             warnings.warn(note, stacklevel=2)
 
     def _publish(self, out):
-        # The outputs' buffer (VawtSlave._make_buffers) holds the outputs in the order of
-        # _OUTPUTS: one write of it costs a third of eight writes of attributes (each of which
-        # is a write into the buffer through a descriptor).
-        self._fast_out[:] = array.array("d", (
-            out.thrust, out.side_force, out.aero_torque, out.aero_power, out.azimuth,
-            out.induced_velocity_probe, out.angle_of_attack_probe, out.rotor_mean_wind_speed))
+        _store(self._fast_out, out)
 
     def advance(self, current_time, step_size):
+        self.prepared_advance()(current_time, step_size)
+
+    def prepared_advance(self):
         # No warnings are captured here: the core warns only while the rotor is built (Reynolds
         # numbers outside the tables, logged by initialize); catching them every step cost 4 us
         # of a 100 us step. A non-finite output is an fmi2Error (VawtSlave._check_outputs).
         # The inputs' buffer holds wind_speed, rotor_speed, surge_position, surge_velocity
-        # (_INPUTS), the order of rotor.step's arguments.
-        state, out = self._core.step(self._model, self._state, step_size, *self._fast_in)
-        self._state = state
-        self._publish(out)
+        # (_INPUTS), the order of rotor.step's arguments. The core, the model and the buffers
+        # are bound (rebuilt by VawtSlave._arm whenever the models change); the state is read
+        # from and written to the instance's attribute _state, which the FMU state saves.
+        # (Positional arguments and element writes: *inputs and one write of a new array cost
+        # 0.5 us more per step.)
+        step, model, attributes = self._core.step, self._model, self.__dict__
+        inputs, outputs = self._fast_in, self._fast_out
+
+        def advance(current_time, step_size):
+            state, out = step(model, attributes["_state"], step_size, inputs[0], inputs[1],
+                              inputs[2], inputs[3])
+            attributes["_state"] = state
+            _store(outputs, out)
+
+        return advance
+
+
+def _store(outputs, out):
+    """Write the outputs of a :class:`vawt.rotor.RotorOutputs` into the outputs' buffer
+    (VawtSlave._make_buffers), which holds them in the order of _OUTPUTS."""
+    outputs[0] = out.thrust
+    outputs[1] = out.side_force
+    outputs[2] = out.aero_torque
+    outputs[3] = out.aero_power
+    outputs[4] = out.azimuth
+    outputs[5] = out.induced_velocity_probe
+    outputs[6] = out.angle_of_attack_probe
+    outputs[7] = out.rotor_mean_wind_speed

@@ -100,6 +100,21 @@
  *     machine (item 5) is consulted first as for every call. Per step only fmi2DoStep enters
  *     Python. The slave's arrays live as long as the slave object; fmi2Reset hands the shared
  *     record to the new slave object (cleared first), fmi2FreeInstance ends both.
+ *  9. The direct fmi2DoStep. pythonfmu's DoStep calls the slave's do_step by name with a
+ *     formatted argument tuple and then walks the slave's log queue, 2-3 us of the rotor's 70 us
+ *     step. At the handover of item 8 the slave also writes into the FastPath the address of
+ *     its log queue and, once armed, of its prepared step (vawt_fmu_support.VawtSlave.
+ *     _prepare_step: the function do_step itself runs, which hands anything but the common
+ *     case to the checked step). While the fast path is armed and that step is there,
+ *     fmi2DoStep calls it as pythonfmu would call do_step: with the GIL taken (PyGILState), the
+ *     two times as Python floats, its truth giving fmi2OK or fmi2Discard, an exception escaping
+ *     it (the slave catches every Exception) giving fmi2Fatal with its repr logged; when the
+ *     slave queued messages, a call into pythonfmu that does nothing else (fmi2GetBoolean of no
+ *     variable) forwards them as pythonfmu does after each call; fmi2GetRealStatus
+ *     (fmi2LastSuccessfulTime) answers what pythonfmu would have recorded (t + h, or t after
+ *     fmi2Discard). Items 1 and 5 apply after it as after pythonfmu's DoStep. The Python C API
+ *     is looked up in the process (dlsym), so no Python header is needed; without it, or with
+ *     the fast path off, fmi2DoStep goes through pythonfmu.
 
  * Everything else is passed through unchanged, so the FMU behaves as pythonfmu's otherwise.
  * The FMI headers are the standard ones (2-clause BSD), e.g. the copy that FMPy ships.
@@ -209,6 +224,8 @@ typedef struct {
     fmi2Real* inputs;        /* the values of the slave's input variables */
     const fmi2ValueReference* output_vrs;
     fmi2Real* outputs;       /* the values of the slave's output variables */
+    void* step;              /* PyObject*: the slave's prepared do_step(t, h), or NULL (item 9) */
+    void* log_queue;         /* PyObject*: the list of the slave's queued log messages */
 } FastPath;
 
 /* What the shim hands the slave (items 1 and 8); must match vawt_fmu_support._StatusWord. */
@@ -230,6 +247,8 @@ typedef struct Shim {
     char name[256];
     char guid[256];
     Saved* saved;
+    int own_time;            /* the last fmi2DoStep was called directly (item 9) */
+    fmi2Real last_time;      /* ... and fmi2LastSuccessfulTime after it */
     struct Shim* next;
 } Shim;
 
@@ -503,6 +522,97 @@ static int fast_get(const Shim* s, const fmi2ValueReference vr[], size_t nvr, fm
     return 1;
 }
 
+/* The functions of the Python C API that the direct fmi2DoStep calls (item 9), found in the
+   process (libpython is loaded before pythonfmu's library: item 3); none when one is missing.
+   PyObject* is void* here, so that no Python header is needed to compile the shim. */
+static struct {
+    int (*GILState_Ensure)(void);
+    void (*GILState_Release)(int);
+    void* (*Float_FromDouble)(double);
+    void* (*Object_Vectorcall)(void*, void* const*, size_t, void*);
+    int (*Object_IsTrue)(void*);
+    void (*DecRef)(void*);
+    long (*List_Size)(void*); /* Py_ssize_t */
+    void (*Err_Fetch)(void**, void**, void**);
+    void (*Err_Clear)(void);
+    void* (*Object_Repr)(void*);
+    const char* (*Unicode_AsUTF8)(void*);
+} py;
+static int py_found = 0;
+static pthread_once_t py_once = PTHREAD_ONCE_INIT;
+
+static void find_python(void)
+{
+#define SHIM_PY(field, name)                                                                    \
+    *(void**)(&py.field) = dlsym(RTLD_DEFAULT, name);                                           \
+    if (py.field == NULL) return;
+    SHIM_PY(GILState_Ensure, "PyGILState_Ensure")
+    SHIM_PY(GILState_Release, "PyGILState_Release")
+    SHIM_PY(Float_FromDouble, "PyFloat_FromDouble")
+    SHIM_PY(Object_Vectorcall, "PyObject_Vectorcall")
+    SHIM_PY(Object_IsTrue, "PyObject_IsTrue")
+    SHIM_PY(DecRef, "Py_DecRef")
+    SHIM_PY(List_Size, "PyList_Size")
+    SHIM_PY(Err_Fetch, "PyErr_Fetch")
+    SHIM_PY(Err_Clear, "PyErr_Clear")
+    SHIM_PY(Object_Repr, "PyObject_Repr")
+    SHIM_PY(Unicode_AsUTF8, "PyUnicode_AsUTF8")
+#undef SHIM_PY
+    py_found = 1;
+}
+
+/* fmi2DoStep called directly (item 9): while the fast path is armed and the slave handed over
+   its prepared step, call it as pythonfmu's DoStep calls do_step (the GIL taken, the two times
+   as floats, the result's truth: fmi2OK or fmi2Discard) and forward what the slave logged, as
+   pythonfmu does after every call. 1 with *status set; 0 sends the call through pythonfmu. */
+static int direct_step(Shim* s, fmi2Component c, fmi2Real t, fmi2Real h, fmi2Status* status)
+{
+    const FastPath* f = fast_path(s);
+    if (f == NULL || f->step == NULL || f->log_queue == NULL) return 0;
+    pthread_once(&py_once, find_python);
+    if (!py_found) return 0;
+    int gil = py.GILState_Ensure();
+    void* args[2] = {py.Float_FromDouble(t), py.Float_FromDouble(h)};
+    void* result = NULL;
+    if (args[0] != NULL && args[1] != NULL) result = py.Object_Vectorcall(f->step, args, 2, NULL);
+    py.DecRef(args[0]); /* Py_DecRef is Py_XDECREF */
+    py.DecRef(args[1]);
+    if (result == NULL) {
+        /* An exception escaped the slave (it catches every Exception): fatal, as pythonfmu's
+           handle_py_exception makes it, with the exception's repr in the message. */
+        void *type = NULL, *value = NULL, *traceback = NULL;
+        py.Err_Fetch(&type, &value, &traceback);
+        void* repr = value != NULL ? py.Object_Repr(value) : NULL;
+        const char* text = repr != NULL ? py.Unicode_AsUTF8(repr) : NULL;
+        char message[1024];
+        snprintf(message, sizeof message, "Fatal py exception encountered: [doStep] direct "
+                 "call\n%s", text != NULL ? text : "unknown error");
+        py.Err_Clear();
+        py.DecRef(repr);
+        py.DecRef(type);
+        py.DecRef(value);
+        py.DecRef(traceback);
+        py.GILState_Release(gil);
+        shim_log(s, fmi2Fatal, "%s", message);
+        *status = fmi2Fatal;
+        return 1;
+    }
+    int ok = py.Object_IsTrue(result) != 0; /* as pythonfmu's static_cast<bool> */
+    py.DecRef(result);
+    long queued = py.List_Size(f->log_queue);
+    if (queued < 0) py.Err_Clear();
+    py.GILState_Release(gil);
+    if (queued != 0) {
+        /* pythonfmu forwards the queue after each call it makes: a call that does nothing
+           else (get_boolean of no variable) forwards it as it would have after do_step. */
+        inner.GetBoolean(c, NULL, 0, NULL);
+    }
+    s->own_time = 1;
+    s->last_time = ok ? t + h : t; /* pythonfmu's lastSuccessfulTime after DoStep */
+    *status = ok ? fmi2OK : fmi2Discard;
+    return 1;
+}
+
 /* ---------------------------------------------------------------------------------------------
  * Instantiation checks (item 6)
  */
@@ -767,6 +877,7 @@ FMI2_Export fmi2Status fmi2Reset(fmi2Component c)
 {
     Shim* s = allowed(c, "fmi2Reset", S_ANY);
     if (s == NULL) return fmi2Error;
+    s->shared.fast.armed = 0; /* the slave object and its buffers go */
     fmi2Status status = inner.Reset(c);
     if (status <= fmi2Warning) {
         s->mode = S_INSTANTIATED;
@@ -1133,8 +1244,12 @@ FMI2_Export fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunication
 {
     Shim* s = allowed(c, "fmi2DoStep", MASK_DO_STEP);
     if (s == NULL) return fmi2Error;
-    fmi2Status status = inner.DoStep(c, currentCommunicationPoint, communicationStepSize,
-                                     noSetFMUStatePriorToCurrentPoint);
+    fmi2Status status;
+    if (!direct_step(s, c, currentCommunicationPoint, communicationStepSize, &status)) {
+        status = inner.DoStep(c, currentCommunicationPoint, communicationStepSize,
+                              noSetFMUStatePriorToCurrentPoint);
+        if (status != fmi2Fatal) s->own_time = 0;
+    }
     if (status == fmi2Discard) {
         status = requested(s, c, status);
         if (status == fmi2Discard) s->mode = S_STEP_FAILED;
@@ -1158,8 +1273,18 @@ FMI2_Export fmi2Status fmi2CancelStep(fmi2Component c)
     }
 
 SHIM_STATUS(Status, fmi2Status)
-SHIM_STATUS(RealStatus, fmi2Real)
 SHIM_STATUS(IntegerStatus, fmi2Integer)
 SHIM_STATUS(BooleanStatus, fmi2Boolean)
 SHIM_STATUS(StringStatus, fmi2String)
 #undef SHIM_STATUS
+
+FMI2_Export fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind k, fmi2Real* value)
+{
+    Shim* s = allowed(c, "fmi2GetRealStatus", MASK_STATUS);
+    if (s == NULL) return fmi2Error;
+    if (k == fmi2LastSuccessfulTime && s->own_time && value != NULL) {
+        *value = s->last_time; /* the last step was called directly (item 9) */
+        return fmi2OK;
+    }
+    return inner.GetRealStatus(c, k, value);
+}
