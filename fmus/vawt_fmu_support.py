@@ -296,6 +296,22 @@ def _inside(path, folder):
         return False
 
 
+#: The copies stamped in this process: {folder: (device, inode, mtime) of the folder}.
+_STAMPED: dict = {}
+
+
+def _stamp_once(folder):
+    """:func:`stamp_sources` of ``folder`` once per process and extraction: the copy that is the
+    process's ``vawt`` is looked up on every :func:`bundled` call (by each restore of a state
+    among others), and walking its sources each time took most of a restore's time. A folder
+    extracted anew at the same path (another device, inode or mtime) is stamped again."""
+    st = os.stat(folder)
+    key = (st.st_dev, st.st_ino, st.st_mtime_ns)
+    if _STAMPED.get(folder) != key:
+        stamp_sources(folder)
+        _STAMPED[folder] = key
+
+
 def bundled(resources, name):
     """Import the module ``name`` (``vawt`` or ``vawt.*``) from ``resources/vawt``.
 
@@ -326,7 +342,7 @@ def bundled(resources, name):
         if bundle is not None and name in bundle:
             return bundle[name]
         if bundle is None:
-            stamp_sources(os.path.join(root, "vawt"))
+            _stamp_once(os.path.join(root, "vawt"))
         current = sys.modules.get("vawt")
         if bundle is None and (current is None or _inside(current.__file__, root)):
             # No other vawt in the process (or this very copy): import it as the vawt.

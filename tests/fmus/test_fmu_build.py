@@ -78,6 +78,38 @@ def test_fmu_provides_the_vawt_of_a_process_that_has_none(built_fmus, tmp_path):
     assert loaded.startswith(os.path.realpath(tmp_path / "resources"))
 
 
+
+def test_the_process_vawt_copy_is_stamped_once_not_at_every_lookup(built_fmus, tmp_path):
+    """The FMU whose copy is the process's vawt looks it up on every ``bundled`` call (a restore
+    of a state makes several); its sources are stamped (walked, 0.26 ms) once, not each time,
+    and again only for a folder extracted anew at the same path."""
+    script = textwrap.dedent(f"""
+        import shutil, sys, zipfile
+        def extract():
+            shutil.rmtree({str(tmp_path / "x")!r}, ignore_errors=True)
+            zipfile.ZipFile({str(built_fmus["SoftStallGenerator"])!r}).extractall(
+                {str(tmp_path / "x")!r})
+        extract()
+        sys.path.insert(0, {str(tmp_path / "x" / "resources")!r})
+        import vawt_fmu_support as support
+        walks = []
+        stamp = support.stamp_sources
+        support.stamp_sources = lambda folder: (walks.append(folder), stamp(folder))
+        for _ in range(5):
+            support.bundled({str(tmp_path / "x" / "resources")!r}, "vawt.drivetrain")
+        print("walks", len(walks))
+        extract()  # the same path, a new folder
+        support.bundled({str(tmp_path / "x" / "resources")!r}, "vawt.drivetrain")
+        print("walks", len(walks))
+    """)
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         timeout=120, env=env, cwd=tmp_path, check=False)
+    assert run.returncode == 0, run.stderr
+    counts = [int(line.split()[1]) for line in run.stdout.splitlines() if line.startswith("walks")]
+    assert counts == [1, 2], run.stdout
+
+
 def test_start_time_is_honoured(built_fmus):
     fmu = Harness(built_fmus["WindSource"])
     assert fmu.initialize(start_time=40.0, mode="step", step_time=30.0) == OK
