@@ -22,6 +22,7 @@ without ``--fmu-dir`` the FMUs are built into a temporary folder first.
 from __future__ import annotations
 
 import argparse
+import ctypes
 import math
 import tempfile
 import time
@@ -34,11 +35,14 @@ from fmpy.fmi2 import FMU2Slave, fmi2Real, fmi2ValueReference
 
 from vawt import rotor
 from vawt.io.turbines import load_turbine
+from vawt_cosim.fmu import raw_call
 
 INPUTS = ("wind_speed", "rotor_speed", "surge_position", "surge_velocity")
 OUTPUTS = ("thrust", "side_force", "aero_torque", "aero_power", "azimuth",
            "induced_velocity_probe", "angle_of_attack_probe")
 WIND, SPEED, DT = 8.0, 0.7, 0.1
+# the arguments of the raw calls (vawt_cosim.fmu.raw_call: ctypes objects, as the master passes)
+N_IN, N_OUT, STEP = ctypes.c_size_t(len(INPUTS)), ctypes.c_size_t(len(OUTPUTS)), fmi2Real(DT)
 
 
 def _surge(k):
@@ -82,21 +86,21 @@ def _c_calls(fmu, refs):
     vr_in = (fmi2ValueReference * 4)(*(refs[n] for n in INPUTS))
     vr_out = (fmi2ValueReference * 7)(*(refs[n] for n in OUTPUTS))
     values_in, values_out = (fmi2Real * 4)(), (fmi2Real * 7)()
-    calls = (getattr(fmu.dll, n) for n in ("fmi2SetReal", "fmi2DoStep", "fmi2GetReal"))
+    calls = (raw_call(fmu, n) for n in ("fmi2SetReal", "fmi2DoStep", "fmi2GetReal"))
     return (vr_in, vr_out, values_in, values_out, *calls)
 
 
 def bench_fmpy_rotor(path, turbine, steps):
     fmu, refs = _instantiate(path, turbine=turbine, wind_speed=WIND, rotor_speed=SPEED)
     vr_in, vr_out, values_in, values_out, set_real, do_step, get_real = _c_calls(fmu, refs)
-    component = fmu.component
+    component = ctypes.c_void_p(fmu.component)
     t, t0 = 0.0, time.perf_counter()
     for k in range(steps):
         x, v = _surge(k)
         values_in[:] = [WIND, SPEED, x, v]
-        status = set_real(component, vr_in, 4, values_in)
-        status |= do_step(component, t, DT, 1)
-        status |= get_real(component, vr_out, 7, values_out)
+        status = set_real(component, vr_in, N_IN, values_in)
+        status |= do_step(component, fmi2Real(t), STEP, 1)
+        status |= get_real(component, vr_out, N_OUT, values_out)
         if status > 1:
             raise RuntimeError(f"VawtRotor.fmu: status {status} at t = {t}")
         t += DT
@@ -115,7 +119,7 @@ def bench_alternated(path, turbine, steps):
     state = rotor.initial_state(model)
     fmu, refs = _instantiate(path, turbine=turbine, wind_speed=WIND, rotor_speed=SPEED)
     vr_in, vr_out, values_in, values_out, set_real, do_step, get_real = _c_calls(fmu, refs)
-    component, clock = fmu.component, time.perf_counter
+    component, clock = ctypes.c_void_p(fmu.component), time.perf_counter
     core, through_fmpy = np.empty(steps), np.empty(steps)
     t = 0.0
     for k in range(steps):
@@ -124,9 +128,9 @@ def bench_alternated(path, turbine, steps):
         state, out = rotor.step(model, state, DT, WIND, SPEED, x, v)
         t1 = clock()
         values_in[:] = [WIND, SPEED, x, v]
-        status = set_real(component, vr_in, 4, values_in)
-        status |= do_step(component, t, DT, 1)
-        status |= get_real(component, vr_out, 7, values_out)
+        status = set_real(component, vr_in, N_IN, values_in)
+        status |= do_step(component, fmi2Real(t), STEP, 1)
+        status |= get_real(component, vr_out, N_OUT, values_out)
         t2 = clock()
         if status > 1:
             raise RuntimeError(f"VawtRotor.fmu: status {status} at t = {t}")
@@ -144,13 +148,14 @@ def bench_calls(path, turbine, calls):
     vr_in, vr_out, values_in, values_out, set_real, _, get_real = _c_calls(fmu, refs)
     values_in[:] = [WIND, SPEED, 0.0, 0.0]
     times = []
-    for function, vrs, n, values in ((set_real, vr_in, 4, values_in),
-                                     (get_real, vr_out, 7, values_out)):
+    component = ctypes.c_void_p(fmu.component)
+    for function, vrs, n, values in ((set_real, vr_in, N_IN, values_in),
+                                     (get_real, vr_out, N_OUT, values_out)):
         best = math.inf
         for _ in range(5):
             t0 = time.process_time()
             for _ in range(calls):
-                function(fmu.component, vrs, n, values)
+                function(component, vrs, n, values)
             best = min(best, time.process_time() - t0)
         times.append(best / calls)
     fmu.terminate()
@@ -213,14 +218,14 @@ def bench_generator(path, steps):
     vr_out = (fmi2ValueReference * 3)(*(refs[n] for n in ("rotor_speed", "generator_torque",
                                                           "electrical_power")))
     values_in, values_out = (fmi2Real * 1)(6.0e6), (fmi2Real * 3)()
-    set_real, do_step, get_real = (getattr(fmu.dll, n) for n in
+    set_real, do_step, get_real = (raw_call(fmu, n) for n in
                                    ("fmi2SetReal", "fmi2DoStep", "fmi2GetReal"))
-    component = fmu.component
+    component, one, three = ctypes.c_void_p(fmu.component), ctypes.c_size_t(1), ctypes.c_size_t(3)
     t, t0 = 0.0, time.perf_counter()
     for _ in range(steps):
-        set_real(component, vr_in, 1, values_in)
-        do_step(component, t, DT, 1)
-        get_real(component, vr_out, 3, values_out)
+        set_real(component, vr_in, one, values_in)
+        do_step(component, fmi2Real(t), STEP, 1)
+        get_real(component, vr_out, three, values_out)
         t += DT
     elapsed = time.perf_counter() - t0
     fmu.terminate()

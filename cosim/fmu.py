@@ -65,6 +65,8 @@ def _log_message(env, instance_name, status, category, message) -> None:
 pythonfmu_exit.register()
 
 _LOGGER = fmi2CallbackLoggerTYPE(_log_message)
+#: fmi2DoStep's noSetFMUStatePriorToCurrentPoint: the master never goes back (raw_call: ctypes)
+_NO_SET_STATE_PRIOR = fmi2Boolean(fmi2True)
 _ALLOCATE = fmi2CallbackAllocateMemoryTYPE(calloc)
 _FREE = fmi2CallbackFreeMemoryTYPE(free)
 
@@ -75,11 +77,22 @@ _CTYPES = {"Real": (fmi2Real, "fmi2GetReal", "fmi2SetReal"),
            "Boolean": (fmi2Boolean, "fmi2GetBoolean", "fmi2SetBoolean")}
 
 
-def _raw(fmu: FMU2Slave, name: str):
-    """The FMU's C function ``name`` as fmpy loaded it (argument types set), without fmpy's
-    Python wrapper: the wrapper costs about 7 us per call, which is 80 us per macro step of the
-    floating-VAWT system; the callers check the returned status themselves (:func:`_check`)."""
-    return getattr(fmu.dll, name)
+def raw_call(fmu: FMU2Slave, name: str):
+    """The FMU's C function ``name`` without fmpy's Python wrapper and without ctypes' argument
+    conversion: a function object of its own (fmpy's, ``fmu.dll.<name>``, keeps its argument
+    types), returning the fmi2Status as an int, to be called with ctypes objects only (the
+    component as ``c_void_p``, counts as ``c_size_t``, times as ``fmi2Real``, arrays).
+
+    Why: fmpy's wrapper costs about 7 us per call (80 us per macro step of the floating-VAWT
+    system), and ctypes' conversion of the arguments by ``argtypes`` another 0.5 us per call
+    (fmi2GetReal of the rotor's seven outputs 0.85 -> 0.36 us, fmi2SetReal of its four inputs
+    0.90 -> 0.36 us, measured), a tenth of the FMU path's cost over the rotor's step. The
+    callers check the returned status themselves (:func:`_check`).
+    """
+    function = fmu.dll[name]  # indexing gives a new function object; attributes are shared
+    function.argtypes = None
+    function.restype = ctypes.c_int
+    return function
 
 
 def _check(status: int, function: str) -> None:
@@ -102,9 +115,10 @@ class _Group:
                  values: np.ndarray | None = None) -> None:
         ctype, get_name, set_name = _CTYPES[type_name]
         self.name = get_name if getter else set_name
-        self.call = _raw(fmu, self.name)
-        self.component = fmu.component
+        self.call = raw_call(fmu, self.name)
+        self.component = ctypes.c_void_p(fmu.component)
         self.n = len(vrs)
+        self.count = ctypes.c_size_t(self.n)  # the n of the call (raw_call: ctypes objects)
         self.vrs = (fmi2ValueReference * self.n)(*vrs)
         self.buffer = (ctype * self.n)()
         self.view = np.ctypeslib.as_array(self.buffer)
@@ -275,8 +289,8 @@ class FmuInstance:
             identity = bool(np.all(fac == 1.0) and np.all(off == 0.0))
             group = _Group(self.fmu, t, vrs, src, False, values if identity else None)
             self.inputs.append((group, None if identity else fac, None if identity else off))
-        self._do_step = _raw(self.fmu, "fmi2DoStep")
-        self._component = self.fmu.component
+        self._do_step = raw_call(self.fmu, "fmi2DoStep")
+        self._component = ctypes.c_void_p(self.fmu.component)
 
     def read(self, values: np.ndarray, time: float) -> None:
         """Read the bound variables at ``time`` [s] into ``values``.
@@ -291,7 +305,7 @@ class FmuInstance:
         try:
             for g in self.outputs:
                 if g.values is values:  # read straight into values (_Group)
-                    status = g.call(g.component, g.vrs, g.n, g.buffer)
+                    status = g.call(g.component, g.vrs, g.count, g.buffer)
                     if status > 1:
                         raise FMICallException(g.name, status)
                     # a sum is finite when every term is (NaN and inf propagate); a finite sum
@@ -299,7 +313,7 @@ class FmuInstance:
                     if not math.isfinite(sum(g.memory)) and not np.isfinite(g.view).all():
                         raise self._non_finite(g)
                     continue
-                _check(g.call(g.component, g.vrs, g.n, g.buffer), g.name)
+                _check(g.call(g.component, g.vrs, g.count, g.buffer), g.name)
                 if g.real and not np.isfinite(g.view).all():
                     raise self._non_finite(g)
                 values[g.slots] = g.view
@@ -335,7 +349,7 @@ class FmuInstance:
                 else:
                     x = values[g.slots] if factor is None else values[g.slots] * factor + offset
                     g.view[:] = x if g.real else ((x != 0) if g.boolean else np.rint(x))
-                _check(g.call(g.component, g.vrs, g.n, g.buffer), g.name)
+                _check(g.call(g.component, g.vrs, g.count, g.buffer), g.name)
         except Exception as err:
             raise self.fail(err, "fmi2Set") from None
 
@@ -343,7 +357,8 @@ class FmuInstance:
         """``fmi2DoStep`` from ``time`` [s] over ``step_size`` [s]."""
         self.time = time
         try:
-            status = self._do_step(self._component, time, step_size, fmi2True)
+            status = self._do_step(self._component, fmi2Real(time), fmi2Real(step_size),
+                                   _NO_SET_STATE_PRIOR)
             if status > 1:
                 raise FMICallException("fmi2DoStep", status)
         except Exception as err:

@@ -97,3 +97,36 @@ def test_dimensions_must_match():
     assert conversion("N", [], "N.m", [])[1] == "'N' and 'N.m' are different quantities"
     assert conversion("rad/s", [], "Hz", [])[0] is None  # rad is a base unit in FMI 2.0
     assert len(KNOWN) > 30
+
+
+def test_raw_calls_leave_fmpys_functions_as_they_were(fmus):
+    """``raw_call`` gives a function object of its own without argument conversion: called with
+    ctypes objects it returns fmpy's values and status, and fmpy's own functions keep their
+    argument types (its wrapper, which other code of the process may use, still converts)."""
+    import ctypes
+
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave, fmi2Real, fmi2ValueReference
+
+    from vawt_cosim.fmu import raw_call
+
+    path = fmus["CosimTestDecay"]
+    md = read_model_description(path)
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="raw")
+    refs = {v.name: v.valueReference for v in md.modelVariables}
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.setReal([refs["initial_state"]], [3.0])
+    fmu.exitInitializationMode()
+    get_real, do_step = raw_call(fmu, "fmi2GetReal"), raw_call(fmu, "fmi2DoStep")
+    assert get_real.argtypes is None and fmu.dll.fmi2GetReal.argtypes is not None
+    component, vrs, out = (ctypes.c_void_p(fmu.component), (fmi2ValueReference * 1)(refs["x"]),
+                           (fmi2Real * 1)())
+    assert get_real(component, vrs, ctypes.c_size_t(1), out) == 0 and out[0] == 3.0
+    assert do_step(component, fmi2Real(0.0), fmi2Real(0.1), 1) == 0
+    assert get_real(component, vrs, ctypes.c_size_t(1), out) == 0
+    assert fmu.getReal([refs["x"]]) == [out[0]] and out[0] < 3.0  # fmpy's wrapper: the same
+    fmu.terminate()
+    fmu.freeInstance()
