@@ -128,7 +128,8 @@ def _stack_layout(fig, axes, title_lines: int = 1, note_lines: int = 0) -> None:
     width, height = fig.get_size_inches()
     longest = 1
     for ax in axes:
-        ticks = [t for t in ax.get_yticks() if ax.get_ylim()[0] <= t <= ax.get_ylim()[1]]
+        low, high = ax.get_ylim()
+        ticks = [t for t in ax.get_yticks() if low <= t <= high]
         labels = ax.yaxis.get_major_formatter().format_ticks(ticks) if ticks else [""]
         # mathtext labels of log axes ("$\\mathdefault{10^{-3}}$") are about 4 characters wide
         longest = max(longest, *(4 if "$" in t else len(t) for t in labels))

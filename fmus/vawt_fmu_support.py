@@ -302,9 +302,10 @@ _STAMPED: dict = {}
 
 def _stamp_once(folder):
     """:func:`stamp_sources` of ``folder`` once per process and extraction: the copy that is the
-    process's ``vawt`` is looked up on every :func:`bundled` call (by each restore of a state
-    among others), and walking its sources each time took most of a restore's time. A folder
-    extracted anew at the same path (another device, inode or mtime) is stamped again."""
+    process's ``vawt`` is looked up on every :func:`bundled` call (several per restore of a
+    state), and walking its sources each time (0.26 ms) took a fifth of a rotor state's restore
+    (measured). A folder extracted anew at the same path (another device, inode or mtime) is
+    stamped again."""
     st = os.stat(folder)
     key = (st.st_dev, st.st_ino, st.st_mtime_ns)
     if _STAMPED.get(folder) != key:
@@ -832,14 +833,11 @@ class VawtSlave(Fmi2Slave):
             if status == ERROR:
                 return self._fail(ERROR, f"do_step refused after an earlier error: {self._error}")
             self._status = OK
-        time = self._time
-        if not (self._initialized and self._inputs_valid and 0.0 < step_size <= _HUGE
-                and abs(current_time - time) <= COMMUNICATION_TOLERANCE * (1.0 + abs(time))):
-            try:
-                self._check_step(current_time, step_size)
-            except Exception as exc:
-                where = f"do_step(t={current_time}, dt={step_size})"
-                return self._fail(ERROR, self._explain(exc, where))
+        try:  # (the common case takes the prepared step, which tests it without raising)
+            self._check_step(current_time, step_size)
+        except Exception as exc:
+            where = f"do_step(t={current_time}, dt={step_size})"
+            return self._fail(ERROR, self._explain(exc, where))
         try:
             self.advance(current_time, step_size)
         except Exception as exc:

@@ -162,6 +162,17 @@ def read_box_json(path) -> dict:
     return meta
 
 
+def _box_json(path) -> Path:
+    """The ``box.json`` that ``path`` names: the file itself, or the one in the folder."""
+    path = Path(path)
+    return path / "box.json" if path.is_dir() else path
+
+
+def _component_file(json_path, meta, name) -> Path:
+    """The file of component ``name`` (u, v or w) that ``box.json`` names, beside it."""
+    return json_path.parent / meta["files"][name]
+
+
 def read_hawc2_box(path) -> TurbulenceBox:
     """Read a HAWC2 box: ``box.json`` and the three component files it names.
 
@@ -181,15 +192,13 @@ def read_hawc2_box(path) -> TurbulenceBox:
         Bad metadata, a missing component file, a file of the wrong size (truncated or too
         long for ``nx * ny * nz`` float32), or non-finite values.
     """
-    path = Path(path)
-    if path.is_dir():
-        path = path / "box.json"
+    path = _box_json(path)
     meta = read_box_json(path)
     shape = (meta["nx"], meta["ny"], meta["nz"])
     expected = 4 * shape[0] * shape[1] * shape[2]
     components = []
     for name in "uvw":
-        file = path.parent / meta["files"][name]
+        file = _component_file(path, meta, name)
         if not file.is_file():
             raise _fail(file, f"component {name} missing (named in {path.name})")
         size = file.stat().st_size
@@ -346,10 +355,9 @@ def box_files(path) -> dict:
     path = Path(path)
     if path.suffix.lower() == ".bts":
         return {"": path.resolve()}
-    if path.is_dir():
-        path = path / "box.json"
+    path = _box_json(path)
     meta = read_box_json(path)
-    return {"": path.resolve(), **{f"files.{name}": (path.parent / meta["files"][name]).resolve()
+    return {"": path.resolve(), **{f"files.{name}": _component_file(path, meta, name).resolve()
                                    for name in "uvw"}}
 
 

@@ -187,7 +187,7 @@ def _polar(path, name, spec, aspect_ratio) -> Polar:
         raise InputError(path, where, "needs 'file' and 'format'")
     if not isinstance(spec["file"], str):
         raise InputError(path, f"{where}.file", f"must be a path (a string), got {spec['file']!r}")
-    table_path = (Path(path).parent / spec["file"]).resolve()
+    table_path = _table_path(path, spec["file"])
     if not table_path.is_file():
         raise InputError(
             path, f"{where}.file",
@@ -249,6 +249,11 @@ def _extension(path, where, spec) -> DeepStallExtension:
                               nose_angle=pairs["nose_angle_deg"], nose_radius=radius)
 
 
+def _table_path(turbine_path, file) -> Path:
+    """An airfoil table's path: ``file`` taken relative to the turbine file, resolved."""
+    return (Path(turbine_path).parent / file).resolve()
+
+
 def turbine_files(name_or_path) -> dict:
     """The files :func:`load_turbine` reads for ``name_or_path``, by the key that names them.
 
@@ -280,7 +285,7 @@ def turbine_files(name_or_path) -> dict:
     airfoils = data.get("airfoils")
     for name, spec in (airfoils.items() if isinstance(airfoils, dict) else ()):
         if isinstance(spec, dict) and isinstance(spec.get("file"), str):
-            files[f"airfoils.{name}.file"] = (path.parent / spec["file"]).resolve()
+            files[f"airfoils.{name}.file"] = _table_path(path, spec["file"])
     return files
 
 
