@@ -756,7 +756,9 @@ class VawtSlave(Fmi2Slave):
         Returns False, the do_step result.
         """
         if status == ERROR:
-            self._status, self._error = ERROR, message
+            if self._status != ERROR:  # the first error is the cause: later refusals quote it
+                self._error = message
+            self._status = ERROR
         elif self._status != ERROR:
             self._status = status
         self.log(f"{type(self).__name__} '{self.instance_name}': {message}", Fmi2Status.error)

@@ -251,6 +251,13 @@ def test_without_the_shim_errors_surface_as_discard_at_the_next_step(built_fmus,
     assert fmu.initialize(mass=-1.0) == OK
     assert fmu.step(0.1) == DISCARD
     _one_error(fmu, "mass = -1.0", "[1, 1e+10] kg")
+    # every later refusal quotes the first error once, not the refusal before it (a message
+    # that grew by one quote per call was a memory leak of a host that keeps stepping)
+    assert fmu.step(0.1) == DISCARD and fmu.step(0.1) == DISCARD
+    refusals = [m for m in fmu.errors() if "refused after an earlier error" in m]
+    assert len(refusals) >= 2
+    assert all(m.count("refused after an earlier error") == 1 and "mass = -1.0" in m
+               for m in refusals)
     fmu.close()
     quiet = Harness(path, logging_on=False)
     assert quiet.initialize(mass=-1.0) == OK
