@@ -2,10 +2,11 @@
 
 A thin adapter: parameters and inputs are checked and handed to :func:`vawt.rotor.build_rotor`
 (at exit_initialization_mode, with the current ``wind_speed`` and ``rotor_speed`` as the nominal
-values that fix the dynamic-stall constants) and :func:`vawt.rotor.step` (each do_step, with
-the step size); the outputs are the core's outputs at the end of the step.
+values that fix the dynamic-stall constants) and :func:`vawt.rotor.step_loads` (each do_step,
+with the step size); the outputs are the core's outputs at the end of the step.
 """
 
+import struct
 import warnings
 from pathlib import Path
 
@@ -369,14 +370,22 @@ fmi2Error at fmi2ExitInitializationMode, naming the parameter and the allowed va
         # from and written to the instance's attribute _state, which the FMU state saves.
         # (Positional arguments and element writes: *inputs and one write of a new array cost
         # 0.5 us more per step.)
-        step, model, attributes = self._core.step, self._model, self.__dict__
+        # The core's step_loads returns the outputs in the buffer's order (_OUTPUTS), written
+        # in one struct.pack_into (0.25 us; eight element writes from a record's attributes
+        # cost 0.65 us).
+        core = self._core
+        if tuple(core.LOAD_NAMES) != _OUTPUTS:
+            raise RuntimeError(f"the bundled vawt.rotor returns {core.LOAD_NAMES}, this FMU "
+                               f"publishes {_OUTPUTS}")
+        step, model, attributes = core.step_loads, self._model, self.__dict__
         inputs, outputs = self._fast_in, self._fast_out
+        pack = struct.Struct(f"{len(_OUTPUTS)}d").pack_into
 
         def advance(current_time, step_size):
-            state, out = step(model, attributes["_state"], step_size, inputs[0], inputs[1],
-                              inputs[2], inputs[3])
+            state, loads = step(model, attributes["_state"], step_size, inputs[0], inputs[1],
+                                inputs[2], inputs[3])
             attributes["_state"] = state
-            _store(outputs, out)
+            pack(outputs, 0, *loads)
 
         return advance
 

@@ -8,7 +8,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vawt.rotor import RotorModel, initial_state, step
+from vawt.rotor import LOAD_NAMES, RotorModel, initial_state, step_loads
+
+#: Where thrust and torque sit in what :func:`vawt.rotor.step_loads` returns.
+_THRUST, _TORQUE = LOAD_NAMES.index("thrust"), LOAD_NAMES.index("aero_torque")
 
 #: Columns of the performance table, in order (SI units).
 COLUMNS = ("wind_speed", "rotor_speed", "tsr", "thrust", "aero_torque", "aero_power", "cp", "ct")
@@ -106,8 +109,8 @@ def settle(
     for rev in range(1, max_revolutions + 1):
         loads = np.empty((n, 2))
         for k in range(n):
-            state, out = step(model, state, dt, wind_speed, rotor_speed)
-            loads[k] = out.thrust, out.aero_torque
+            state, out = step_loads(model, state, dt, wind_speed, rotor_speed)
+            loads[k] = out[_THRUST], out[_TORQUE]
             if stop is not None and stop:
                 return None
         mean = loads.mean(axis=0)

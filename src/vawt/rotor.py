@@ -674,6 +674,50 @@ def step(
     tuple
         (RotorState at t + dt, RotorOutputs at t + dt).
     """
+    return _step(model, state, dt, wind_speed, rotor_speed, surge_position, surge_velocity,
+                 True)
+
+
+#: The scalar outputs of :class:`RotorOutputs` that :func:`step_loads` returns, in its order.
+LOAD_NAMES = ("thrust", "side_force", "aero_torque", "aero_power", "azimuth",
+              "induced_velocity_probe", "angle_of_attack_probe", "rotor_mean_wind_speed")
+
+
+def step_loads(
+    model: RotorModel,
+    state: RotorState,
+    dt,
+    wind_speed,
+    rotor_speed,
+    surge_position=0.0,
+    surge_velocity=0.0,
+):
+    """:func:`step` for a caller that needs only the scalar outputs (the rotor FMU).
+
+    The same step and the same numbers; only the arrays of :class:`RotorOutputs` (angles of
+    attack, separation, induced velocity, blade forces) and the frame angle are not returned,
+    which spares the record and two views of the step's arrays (about 0.5 us of a 65 us
+    step at 20 x 36; benchmarks/bench_fmu.py).
+
+    Parameters
+    ----------
+    model, state, dt, wind_speed, rotor_speed, surge_position, surge_velocity
+        As for :func:`step`.
+
+    Returns
+    -------
+    tuple
+        (RotorState at t + dt, the values of :data:`LOAD_NAMES` at t + dt: thrust [N], side
+        force [N], aerodynamic torque [N m], aerodynamic power [W], azimuth [rad], induced
+        velocity at the probe [m/s], angle of attack at the probe [rad], rotor-mean wind speed
+        [m/s], as floats).
+    """
+    return _step(model, state, dt, wind_speed, rotor_speed, surge_position, surge_velocity,
+                 False)
+
+
+def _step(model, state, dt, wind_speed, rotor_speed, surge_position, surge_velocity, record):
+    """:func:`step` (``record`` true: a :class:`RotorOutputs`) or :func:`step_loads`."""
     time = state.time + dt
     psi0 = state.azimuth + rotor_speed * dt
     theta = 0.0
@@ -708,11 +752,13 @@ def step(
             arrays, lift_factor,
         ))
         values, flag, memory, thrust, side, torque, alpha_probe, induced_probe = result
-        # the layers of StepResult.values
-        alpha, force, induced, intermediate = values[0], values[1:4], values[4:7], values[7:10]
+        # the layers of StepResult.values (the angles of attack and forces, values[0] and
+        # values[1:4], only for a RotorOutputs record)
+        induced, intermediate = values[4:7], values[7:10]
         quasi_steady, inflow_tau, s, s_q, tau = (values[10:13], values[13], values[14],
                                                  values[15], values[16])
     else:
+        values = None
         if v0 is _NO_INCOMING:
             v0 = _incoming(model, time, wind_speed, surge_position, surge_velocity)[0]
         settings = rotor_kernels.InflowFilter(model.inflow_radius, model.inflow_time_scale,
@@ -781,6 +827,11 @@ def step(
             model.dynamic_viscosity,
         )
         thrust, side, torque = thrust + d_thrust, side + d_side, torque + d_torque
+    if not record:  # step_loads: LOAD_NAMES
+        return new_state, (thrust, side, torque, torque * rotor_speed, psi0 % (2.0 * np.pi),
+                           float(induced_probe), float(alpha_probe), mean_wind)
+    if values is not None:
+        alpha, force = values[0], values[1:4]
     out = _record(RotorOutputs, {
         "thrust": thrust, "side_force": side, "aero_torque": torque,
         "aero_power": torque * rotor_speed, "azimuth": psi0 % (2.0 * np.pi),
@@ -826,5 +877,5 @@ def settled_state(model: RotorModel, wind_speed, rotor_speed, revolutions=3.0, a
     dt = 2 * np.pi / (abs(rotor_speed) * n_rev)
     fast = replace(model, inflow_time_scale=0.05, field=None)  # uniform wind while settling
     for _ in range(int(round(revolutions * n_rev))):
-        state, _ = step(fast, state, dt, wind_speed, rotor_speed)
+        state, _ = step_loads(fast, state, dt, wind_speed, rotor_speed)
     return replace(state, time=float(time), azimuth=float(azimuth))

@@ -232,3 +232,32 @@ def test_the_steps_records_are_those_of_their_constructors(sandia):
         assert all(getattr(rebuilt, n) is getattr(record, n) for n in names)
         with pytest.raises(dataclasses.FrozenInstanceError):
             setattr(record, names[0], 0.0)
+
+
+@pytest.mark.parametrize("variant", ["compiled", "python", "mean_wind_frame", "struts"])
+def test_step_loads_are_the_steps_outputs(sandia, variant):
+    # step_loads (the rotor FMU's step) is step without the output arrays: the same new state
+    # and the same scalars, bit for bit, on the compiled path and on the Python path (a model
+    # without the compiled stall rows), in the mean-wind frame and with struts and a column.
+    import dataclasses
+
+    from vawt import rotor
+
+    turbine = load_turbine("rm2") if variant == "struts" else sandia
+    frame = "mean_wind" if variant == "mean_wind_frame" else "fixed"
+    model = build_rotor(turbine, rows=6, columns=12, rotor_frame=frame)
+    if variant == "python":
+        model = dataclasses.replace(model, stall_rows=None)
+    assert (model.drag is not None) == (variant == "struts")
+    omega = 2.0 * OMEGA if variant == "struts" else OMEGA
+    state = initial_state(model)
+    for k in range(20):
+        wind, x, v = 8.0 + 0.1 * k, 0.01 * k, 0.2 - 0.02 * k  # inputs that change every step
+        full, out = step(model, state, 0.01, wind, omega, x, v)
+        lean, loads = rotor.step_loads(model, state, 0.01, wind, omega, x, v)
+        assert loads == tuple(getattr(out, name) for name in rotor.LOAD_NAMES)
+        assert all(type(value) in (float, np.float64) for value in loads)
+        for name in full.__dataclass_fields__:
+            np.testing.assert_array_equal(getattr(lean, name), getattr(full, name),
+                                          err_msg=name)
+        state = full
