@@ -279,6 +279,10 @@ def main(argv=None):
     print(f"  alternated step by step ({2 * n} steps), 10th percentile / median: core "
           f"{c10:.1f} / {c50:.1f} us, fmpy {f10:.1f} / {f50:.1f} us, excess {f10 - c10:+.1f} / "
           f"{f50 - c50:+.1f} us ({100 * (f10 / c10 - 1):+.1f} / {100 * (f50 / c50 - 1):+.1f} %)")
+    excesses = (100 * (through_fmpy / core - 1), 100 * (f10 / c10 - 1), 100 * (f50 / c50 - 1))
+    print(f"  goal of issue 10, the FMU path at most +10 % over the core step: met on "
+          f"{sum(e <= 10.0 for e in excesses)} of the 3 measures above (best-of totals, "
+          "alternation's 10th percentile and median)")
     print(f"  one call (CPU time, best of 5 x {10 * n}): fmi2SetReal of the 4 inputs "
           f"{set_call * us:.2f} us, fmi2GetReal of the 7 outputs {get_call * us:.2f} us")
     print(f"SoftStallGenerator.fmu through fmpy, set + doStep + get: "
