@@ -14,6 +14,7 @@ instance name.
 import dataclasses
 import gc
 import math
+import sys
 
 import numpy as np
 import pytest
@@ -172,3 +173,41 @@ def test_last_successful_time_is_pythonfmus_on_both_paths(pair):
         slave._state = state
         # pythonfmu: the start of a discarded step
         assert fmu.fmu.getRealStatus(fmi2LastSuccessfulTime) == start
+
+
+def test_a_reset_instance_steps_as_one_that_never_ran(built_fmus, monkeypatch):
+    # fmi2Reset disarms the shim's fast path before pythonfmu replaces the slave (whose
+    # buffers and prepared step go with it); initialised again with other parameters, the
+    # instance must arm on the new slave and give, through the direct step, the outputs of an
+    # instance that never ran, to the bit. A stale buffer or step would give the old rotor's.
+    other = {"initial_settling": 0.0, "rows": 6, "columns": 8,
+             "dynamic_stall": "beddoes_leishman"}
+    reused, fresh = (Harness(built_fmus["VawtRotor"], instance_name=name, logging_on=True)
+                     for name in ("reused", "fresh"))
+    assert reused.initialize(**ROTOR) == OK
+    for _ in range(5):
+        assert reused.step(0.05, wind_speed=9.0) == OK
+    before = _slave("reused")
+    # the support module as the FMU loaded it (from its resources)
+    magic = sys.modules[type(before).__mro__[1].__module__].FAST_PATH_MAGIC
+    assert call_status(reused.fmu.reset) == OK
+    assert before._word.fast.armed != magic  # disarmed by the reset
+    del before
+    reused.time = 0.0
+    assert reused.initialize(**other) == OK, reused.errors()
+    assert fresh.initialize(**other) == OK, fresh.errors()
+    slave = _slave("reused")
+    assert slave._word.fast.armed == magic
+    assert slave._word.fast.step == id(slave._fast_step)
+    entered = []
+    cls = type(slave)
+    original = cls.do_step
+    monkeypatch.setattr(cls, "do_step", lambda self, *a: entered.append(1) or original(self, *a))
+    for k in range(10):
+        inputs = {"wind_speed": 8.0 + 0.1 * k, "surge_velocity": 0.01 * k}
+        assert reused.step(0.05, **inputs) == OK and fresh.step(0.05, **inputs) == OK
+        assert reused.get(*OUTPUTS) == fresh.get(*OUTPUTS)
+    assert entered == []  # both stepped by the shim directly, not through pythonfmu
+    assert reused.errors() == [] and fresh.errors() == []
+    for fmu in (reused, fresh):
+        fmu.close()
