@@ -182,6 +182,8 @@ class Campaign:
 def read_campaign_file(path) -> dict:
     """The raw tables of a campaign file (a path, or the name of a bundled campaign)."""
     source = bundled_path("campaigns", path)
+    if source.is_dir():
+        raise InputError(source, None, "is a folder, not a campaign file")
     if not source.is_file():
         raise InputError(path, None, "no such campaign file (a path, or a bundled campaign: "
                          "dlc12_quick, dlc12_130m)")

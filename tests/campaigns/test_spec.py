@@ -80,6 +80,8 @@ def test_errors_name_the_key(tmp_path, changes, key):
 def test_missing_campaign_file(tmp_path):
     with pytest.raises(InputError, match="no such campaign file"):
         load_campaign(tmp_path / "absent.toml")
+    with pytest.raises(InputError, match="is a folder, not a campaign file"):
+        load_campaign(tmp_path)
     assert QUICK.is_file()
 
 

@@ -108,7 +108,7 @@ def test_vawt_stall_bad_input(tmp_path, capsys):
     assert "nothing.dat" in capsys.readouterr().err
     missing[0] = str(tmp_path)  # a folder given for the file
     assert main(missing) == 2
-    assert "a folder, not an airfoil file" in capsys.readouterr().err
+    assert "is a folder, not an airfoil file" in capsys.readouterr().err
 
 
 class _StopAfter:

@@ -23,7 +23,7 @@ def detect_format(path: Path) -> str:
     """'aerodyn' or 'cactus' from the file's content; InputError for anything else."""
     path = Path(path)
     if path.is_dir():
-        raise InputError(path, None, "a folder, not an airfoil file")
+        raise InputError(path, None, "is a folder, not an airfoil file")
     if not path.is_file():
         raise InputError(path, None, "no such airfoil file")
     text = path.read_text(errors="replace")
