@@ -803,8 +803,7 @@ def _step(model, state, dt, wind_speed, rotor_speed, surge_position, surge_veloc
         induced, intermediate, quasi_steady = new.induced, new.intermediate, new.quasi_steady
         inflow_tau = new.time_constant
         pr, pc = model.probe
-        ahead, behind = (pc - place.k0) % model.columns, (pc - place.k0 - 1) % model.columns
-        alpha_probe = (1.0 - place.w) * alpha[pr, ahead] + place.w * alpha[pr, behind]
+        alpha_probe = rotor_kernels.at_column(alpha, place, pr, pc)
         induced_probe = induced[0, pr, pc]
     new_state = _record(RotorState, {
         "time": time, "azimuth": psi0, "separation": s, "stall_flag": flag,

@@ -725,6 +725,28 @@ def placement(azimuth, rotor_speed, columns, blades, magnitude_direction):
                           columns // blades, magnitude_direction)
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def at_column(values, place, row, column):
+    """A blade quantity at a surface column: linear between the two blades beside it (R 3.4).
+
+    Parameters
+    ----------
+    values : numpy.ndarray
+        The quantity on the N_c blades, (N_r, N_c) (e.g. the angle of attack [rad]).
+    place : BladePlacement
+    row, column : int
+        The surface element.
+
+    Returns
+    -------
+    float
+        (1 - w) x_ahead + w x_behind, the blades (column - k0) mod N_c and the one before.
+    """
+    nc = values.shape[1]
+    ahead, behind = (column - place.k0) % nc, (column - place.k0 - 1) % nc
+    return (1.0 - place.w) * values[row, ahead] + place.w * values[row, behind]
+
+
 @njit(cache=True, error_model="numpy")
 def step(blade, polars, surface, stall, inputs, incoming, state, lift_factor):
     """One rotor step in one compiled call: the kernels above in their order.
@@ -789,9 +811,7 @@ def step(blade, polars, surface, stall, inputs, incoming, state, lift_factor):
     _induction_update(surface, place, force, inflow, settings, induced, values[7:10],
                       values[10:13], values[13])
     pr, pc = inputs.probe_row, inputs.probe_column
-    alpha = flow.alpha
-    ahead, behind = (pc - place.k0) % nc, (pc - place.k0 - 1) % nc
-    alpha_probe = (1.0 - place.w) * alpha[pr, ahead] + place.w * alpha[pr, behind]
+    alpha_probe = at_column(flow.alpha, place, pr, pc)
     return StepResult(
         values, stall_end.flag, stall_end.memory, loads.thrust, loads.side_force, loads.torque,
         alpha_probe, induced[0, pr, pc],

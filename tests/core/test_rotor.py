@@ -246,11 +246,12 @@ def test_step_loads_are_the_steps_outputs(sandia, variant):
     turbine = load_turbine("rm2") if variant == "struts" else sandia
     frame = "mean_wind" if variant == "mean_wind_frame" else "fixed"
     model = build_rotor(turbine, rows=6, columns=12, rotor_frame=frame)
+    compiled = model
     if variant == "python":
         model = dataclasses.replace(model, stall_rows=None)
     assert (model.drag is not None) == (variant == "struts")
     omega = 2.0 * OMEGA if variant == "struts" else OMEGA
-    state = initial_state(model)
+    state = compiled_state = initial_state(model)
     for k in range(20):
         wind, x, v = 8.0 + 0.1 * k, 0.01 * k, 0.2 - 0.02 * k  # inputs that change every step
         full, out = step(model, state, 0.01, wind, omega, x, v)
@@ -261,3 +262,9 @@ def test_step_loads_are_the_steps_outputs(sandia, variant):
             np.testing.assert_array_equal(getattr(lean, name), getattr(full, name),
                                           err_msg=name)
         state = full
+        if variant == "python":  # the Python path is the compiled one, kernel by kernel
+            compiled_state, reference = rotor.step_loads(compiled, compiled_state, 0.01, wind,
+                                                         omega, x, v)
+            # rtol: the same kernels, called one by one instead of inlined into one compiled
+            # step, round differently (1e-15 relative measured after 50 steps)
+            np.testing.assert_allclose(loads, reference, rtol=1e-12, atol=1e-12)
