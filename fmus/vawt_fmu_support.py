@@ -1235,11 +1235,15 @@ class SavedState:
 #: modification time (file systems keep times to between 1 ns and 2 s): its size and time are
 #: then never taken to mean "unchanged", it is digested again (git's "racily clean" entries).
 RACY_NS = 2_000_000_000
-#: (real path, size [bytes], mtime [ns]) -> sha256 of a file that was not racy when digested:
-#: a file is read once per process while its size and time stay the same (the rotor's
-#: turbulence box: tens of MB, about 1.4 GB/s)
+#: (real path, size [bytes], mtime [ns], ctime [ns]) -> sha256 of a file that was not racy when
+#: digested: a file is read once per process while its size and times stay the same (the
+#: rotor's turbulence box: tens of MB, about 1.4 GB/s). The status-change time ctime is part of
+#: the identity because no user can set it: a file edited and given its old modification time
+#: back by hand (``touch -d``, ``os.utime``) has a new ctime, so it is read and compared (on
+#: Windows ctime is the creation time, and such a file passes on its size and mtime).
 _FILE_DIGESTS = {}
-_RECORD_KEYS = {"path": str, "size": int, "mtime_ns": (int, type(None)), "sha256": str}
+_RECORD_KEYS = {"path": str, "size": int, "mtime_ns": (int, type(None)),
+                "ctime_ns": (int, type(None)), "sha256": str}
 
 
 def named_files(parameter, value, files):
@@ -1253,18 +1257,19 @@ def named_files(parameter, value, files):
 def _file_record(path):
     path = os.path.realpath(path)
     before = os.stat(path)
-    key = (path, before.st_size, before.st_mtime_ns)
+    key = (path, before.st_size, before.st_mtime_ns, before.st_ctime_ns)
     digest = _FILE_DIGESTS.get(key)
     if digest is None:
         with open(path, "rb") as fh:
             digest = hashlib.file_digest(fh, "sha256").hexdigest()
     after = os.stat(path)
-    trusted = ((after.st_size, after.st_mtime_ns) == key[1:]
+    trusted = ((after.st_size, after.st_mtime_ns, after.st_ctime_ns) == key[1:]
                and time.time_ns() - after.st_mtime_ns > RACY_NS)
     if trusted:
         _FILE_DIGESTS[key] = digest
     return {"path": path, "size": after.st_size,
-            "mtime_ns": after.st_mtime_ns if trusted else None, "sha256": digest}
+            "mtime_ns": after.st_mtime_ns if trusted else None,
+            "ctime_ns": after.st_ctime_ns if trusted else None, "sha256": digest}
 
 
 def input_records(files):
@@ -1293,8 +1298,9 @@ def _change(record, path):
         return f"is gone ({exc.strerror})"
     same = path == record["path"] or os.path.realpath(path) == record["path"]
     if (same and record["mtime_ns"] is not None
-            and (st.st_size, st.st_mtime_ns) == (record["size"], record["mtime_ns"])):
-        return None  # the same file, size and time: unchanged, without reading it
+            and (st.st_size, st.st_mtime_ns, st.st_ctime_ns)
+            == (record["size"], record["mtime_ns"], record["ctime_ns"])):
+        return None  # the same file, size and times: unchanged, without reading it
     try:
         now = _file_record(path)
     except OSError as exc:
@@ -1311,9 +1317,9 @@ def check_input_files(inputs, input_files, parameters):
 
     Each file is looked for where ``input_files(parameters)`` (:meth:`VawtSlave.input_files`)
     finds it now (a bundled turbine lies in each instance's own resources folder), else (or
-    with ``input_files`` None) where it was. A file of the same path, size and modification
-    time is taken as unchanged (see :data:`RACY_NS`); any other is read and compared by its
-    sha256 digest.
+    with ``input_files`` None) where it was. A file of the same path, size, modification
+    time and status-change time is taken as unchanged (see :data:`RACY_NS`, :data:`_FILE_DIGESTS`);
+    any other is read and compared by its sha256 digest.
     """
     try:
         now = {} if input_files is None else input_files(parameters)

@@ -14,6 +14,7 @@ can only come from the change.
 
 import os
 import shutil
+import time
 
 import numpy as np
 import pytest
@@ -170,3 +171,29 @@ def test_a_state_whose_box_is_gone_names_the_missing_file(built_fmus, tmp_path, 
     saver.close()
     (box.parent / removed).unlink()
     _refused(path, data, t, f"the file {(box.parent / removed).resolve()} is gone")
+
+
+def test_a_file_edited_and_given_its_old_time_back_is_still_seen(built_fmus, tmp_path):
+    # The same size and modification time, put back by hand after an edit (touch -d, os.utime),
+    # do not pass the file as unchanged: its status-change time, which no user can set, differs.
+    if os.name == "nt":  # there st_ctime is the creation time, which an edit keeps
+        pytest.skip("no status-change time on Windows")
+    path = built_fmus["VawtRotor"]
+    box = _box(tmp_path / "box", 3.0)
+    hour_ago = os.stat(box).st_mtime_ns - 3600 * 10**9
+    for name in ("box.json", "u.bin", "v.bin", "w.bin"):  # old files: their times are trusted
+        os.utime(box.parent / name, ns=(hour_ago, hour_ago))
+    params = dict(ROTOR, turbulence_file=str(box), rotor_center_height=13.0)
+    saver, data, t, first = _saved(path, params, _rotor_inputs, ROTOR_OUTPUTS)
+    saver.close()
+    w = box.parent / "w.bin"
+    original, recorded = w.read_bytes(), os.stat(w).st_ctime_ns
+    time.sleep(0.05)  # (a file system keeps ctime to 1 ns here; the assert below checks it)
+    w.write_bytes(np.frombuffer(original, "<f4").__add__(np.float32(0.5)).tobytes())
+    os.utime(w, ns=(hour_ago, hour_ago))  # the old size and modification time, by hand
+    edited = os.stat(w)
+    assert (edited.st_size, edited.st_mtime_ns) == (len(original), hour_ago)
+    assert edited.st_ctime_ns != recorded  # what the check relies on
+    _refused(path, data, t, f"files.w: the file {w.resolve()} has other contents")
+    w.write_bytes(original)
+    _restores(path, data, t, first)
