@@ -696,8 +696,8 @@ def step_loads(
 
     The same step and the same numbers; only the arrays of :class:`RotorOutputs` (angles of
     attack, separation, induced velocity, blade forces) and the frame angle are not returned,
-    which spares the record and two views of the step's arrays (about 0.5 us of a 65 us
-    step at 20 x 36; benchmarks/bench_fmu.py).
+    which spares the record and two views of the step's arrays: 15.2 -> 13.9 us at 2 x 4
+    (CPU time, the two alternated in one process, best of six rounds of 2000 steps).
 
     Parameters
     ----------
