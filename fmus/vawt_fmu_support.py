@@ -1273,8 +1273,8 @@ def _file_record(path):
 
 
 def input_records(files):
-    """What -> {path, size [bytes], mtime_ns (None: not to be trusted), sha256} of ``files``
-    (what -> path, :meth:`VawtSlave.input_files`), as they are now."""
+    """What -> {path, size [bytes], mtime_ns and ctime_ns (None: not to be trusted), sha256} of
+    ``files`` (what -> path, :meth:`VawtSlave.input_files`), as they are now."""
     return {what: _file_record(path) for what, path in files.items()}
 
 

@@ -63,6 +63,8 @@ _INPUTS = ("wind_speed", "rotor_speed", "surge_position", "surge_velocity")
 _OUTPUTS = ("thrust", "side_force", "aero_torque", "aero_power", "azimuth",
             "induced_velocity_probe", "angle_of_attack_probe", "rotor_mean_wind_speed")
 _ALL = _PARAMETERS + _INPUTS
+#: Writes the values of _OUTPUTS (vawt.rotor.step_loads' order) into a float64 buffer at 0
+_PACK = struct.Struct(f"{len(_OUTPUTS)}d").pack_into
 
 
 class VawtRotor(VawtSlave):
@@ -253,6 +255,9 @@ fmi2Error at fmi2ExitInitializationMode, naming the parameter and the allowed va
     def build_models(self, parameters, state):
         p = parameters
         rotor = bundled(self.resources, "vawt.rotor")
+        if tuple(rotor.LOAD_NAMES) != _OUTPUTS:  # _publish and prepared_advance rely on it
+            raise RuntimeError(f"the bundled vawt.rotor returns {rotor.LOAD_NAMES}, this FMU "
+                               f"publishes {_OUTPUTS}")
         stall = bundled(self.resources, "vawt.dynamic_stall")
         # the ranges of RANGES were checked when the values were set
         check_choice("dynamic_stall", p.dynamic_stall, sorted(stall.MODELS))
@@ -333,12 +338,12 @@ fmi2Error at fmi2ExitInitializationMode, naming the parameter and the allowed va
                                         revolutions=self.initial_settling,
                                         azimuth=self.initial_azimuth, time=start_time)
             # Outputs at the start: the loads of the initial state (a step of zero length).
-            _, out = rotor.step(model, state, 0.0, self.wind_speed, self.rotor_speed,
-                                self.surge_position, self.surge_velocity)
+            _, loads = rotor.step_loads(model, state, 0.0, self.wind_speed, self.rotor_speed,
+                                        self.surge_position, self.surge_velocity)
         self._collect_warnings(caught)
         self.install_models(models, self.model_key(parameters, {"_nominal": self._nominal}))
         self._state = state
-        self._publish(out)
+        self._publish(loads)
 
     def _check_box(self, rotor_wind, field, model, start_time):
         """Stop on a box that does not cover the rotor; warn of one that repeats within the run
@@ -354,8 +359,10 @@ fmi2Error at fmi2ExitInitializationMode, naming the parameter and the allowed va
         for note in notes:
             warnings.warn(note, stacklevel=2)
 
-    def _publish(self, out):
-        _store(self._fast_out, out)
+    def _publish(self, loads):
+        # step_loads' values (vawt.rotor.LOAD_NAMES) into the outputs' buffer
+        # (VawtSlave._make_buffers), which holds them in the same order (_OUTPUTS)
+        _PACK(self._fast_out, 0, *loads)
 
     def advance(self, current_time, step_size):
         self.prepared_advance()(current_time, step_size)
@@ -373,13 +380,8 @@ fmi2Error at fmi2ExitInitializationMode, naming the parameter and the allowed va
         # The core's step_loads returns the outputs in the buffer's order (_OUTPUTS), written
         # in one struct.pack_into (0.25 us; eight element writes from a record's attributes
         # cost 0.65 us).
-        core = self._core
-        if tuple(core.LOAD_NAMES) != _OUTPUTS:
-            raise RuntimeError(f"the bundled vawt.rotor returns {core.LOAD_NAMES}, this FMU "
-                               f"publishes {_OUTPUTS}")
-        step, model, attributes = core.step_loads, self._model, self.__dict__
-        inputs, outputs = self._fast_in, self._fast_out
-        pack = struct.Struct(f"{len(_OUTPUTS)}d").pack_into
+        step, model, attributes = self._core.step_loads, self._model, self.__dict__
+        inputs, outputs, pack = self._fast_in, self._fast_out, _PACK
 
         def advance(current_time, step_size):
             state, loads = step(model, attributes["_state"], step_size, inputs[0], inputs[1],
@@ -388,16 +390,3 @@ fmi2Error at fmi2ExitInitializationMode, naming the parameter and the allowed va
             pack(outputs, 0, *loads)
 
         return advance
-
-
-def _store(outputs, out):
-    """Write the outputs of a :class:`vawt.rotor.RotorOutputs` into the outputs' buffer
-    (VawtSlave._make_buffers), which holds them in the order of _OUTPUTS."""
-    outputs[0] = out.thrust
-    outputs[1] = out.side_force
-    outputs[2] = out.aero_torque
-    outputs[3] = out.aero_power
-    outputs[4] = out.azimuth
-    outputs[5] = out.induced_velocity_probe
-    outputs[6] = out.angle_of_attack_probe
-    outputs[7] = out.rotor_mean_wind_speed

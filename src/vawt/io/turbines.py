@@ -254,6 +254,15 @@ def _table_path(turbine_path, file) -> Path:
     return (Path(turbine_path).parent / file).resolve()
 
 
+def _read_turbine_toml(name_or_path):
+    """(path, the parsed TOML tables) of a turbine name or path; InputError for bad TOML."""
+    path = resolve_turbine_path(name_or_path)
+    try:
+        return path, tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(path, "syntax", f"not valid TOML: {exc}") from None
+
+
 def turbine_files(name_or_path) -> dict:
     """The files :func:`load_turbine` reads for ``name_or_path``, by the key that names them.
 
@@ -276,11 +285,7 @@ def turbine_files(name_or_path) -> dict:
     InputError
         If there is no such turbine or the file is not valid TOML.
     """
-    path = resolve_turbine_path(name_or_path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(path, "syntax", f"not valid TOML: {exc}") from None
+    path, data = _read_turbine_toml(name_or_path)
     files = {"": path.resolve()}
     airfoils = data.get("airfoils")
     for name, spec in (airfoils.items() if isinstance(airfoils, dict) else ()):
@@ -306,11 +311,7 @@ def load_turbine(name_or_path) -> Turbine:
     InputError
         Naming the file, the key and what is allowed.
     """
-    path = resolve_turbine_path(name_or_path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(path, "syntax", f"not valid TOML: {exc}") from None
+    path, data = _read_turbine_toml(name_or_path)
     unknown = set(data) - set(_TOP_KEYS)
     if unknown:
         raise InputError(path, sorted(unknown)[0], f"unknown key; allowed: {sorted(_TOP_KEYS)}")
